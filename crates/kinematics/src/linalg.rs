@@ -1,0 +1,169 @@
+//! Small dense linear algebra on stack buffers: the LM normal equations and singular values.
+
+use crate::MAX_DOF;
+
+/// Solves `(JᵀJ + λI) x = Jᵀe` for the `n` columns of `j` (each `[f64; 6]`) by Cholesky.
+/// `λ > 0` keeps the matrix positive definite. Returns `None` if the factorisation breaks
+/// down (only possible with non-finite input).
+pub(crate) fn damped_normal_solve(
+    j: &[[f64; 6]],
+    e: &[f64; 6],
+    lambda: f64,
+    x: &mut [f64; MAX_DOF],
+) -> Option<()> {
+    let n = j.len();
+    let mut a = [[0.0f64; MAX_DOF]; MAX_DOF];
+    let mut b = [0.0f64; MAX_DOF];
+    for r in 0..n {
+        for c in 0..=r {
+            let mut s = 0.0;
+            for k in 0..6 {
+                s += j[r][k] * j[c][k];
+            }
+            a[r][c] = s;
+        }
+        a[r][r] += lambda;
+        let mut s = 0.0;
+        for k in 0..6 {
+            s += j[r][k] * e[k];
+        }
+        b[r] = s;
+    }
+    // In-place Cholesky: lower triangle of `a` becomes L.
+    for c in 0..n {
+        let mut d = a[c][c];
+        for k in 0..c {
+            d -= a[c][k] * a[c][k];
+        }
+        if !(d > 0.0) {
+            return None;
+        }
+        let d = d.sqrt();
+        a[c][c] = d;
+        for r in c + 1..n {
+            let mut s = a[r][c];
+            for k in 0..c {
+                s -= a[r][k] * a[c][k];
+            }
+            a[r][c] = s / d;
+        }
+    }
+    // L y = b, then Lᵀ x = y.
+    for r in 0..n {
+        let mut s = b[r];
+        for k in 0..r {
+            s -= a[r][k] * x[k];
+        }
+        x[r] = s / a[r][r];
+    }
+    for r in (0..n).rev() {
+        let mut s = x[r];
+        for k in r + 1..n {
+            s -= a[k][r] * x[k];
+        }
+        x[r] = s / a[r][r];
+    }
+    Some(())
+}
+
+/// Singular values of a `rows × cols` matrix given column by column (`columns[c][r]`), by
+/// one-sided Jacobi rotations (accurate for small singular values). Returns `min(rows, cols)`
+/// values in descending order. At most 6 rows and [`MAX_DOF`] columns.
+pub fn singular_values(columns: &[[f64; 6]], rows: usize) -> Vec<f64> {
+    let cols = columns.len();
+    let rows = rows.min(6);
+    // Orthogonalise the columns of the matrix with fewer columns (A or Aᵀ): their norms are the
+    // singular values and there are exactly min(rows, cols) of them.
+    let (k, len) = if cols <= rows { (cols, rows) } else { (rows, cols) };
+    let mut m = [[0.0f64; MAX_DOF]; MAX_DOF];
+    for (c, column) in columns.iter().enumerate() {
+        for r in 0..rows {
+            if cols <= rows {
+                m[c][r] = column[r];
+            } else {
+                m[r][c] = column[r];
+            }
+        }
+    }
+    for _sweep in 0..60 {
+        let mut rotated = false;
+        for p in 0..k {
+            for q in p + 1..k {
+                let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
+                for i in 0..len {
+                    alpha += m[p][i] * m[p][i];
+                    beta += m[q][i] * m[q][i];
+                    gamma += m[p][i] * m[q][i];
+                }
+                if gamma == 0.0 || gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt() {
+                    continue;
+                }
+                rotated = true;
+                let zeta = (beta - alpha) / (2.0 * gamma);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                let s = c * t;
+                for i in 0..len {
+                    let (x, y) = (m[p][i], m[q][i]);
+                    m[p][i] = c * x - s * y;
+                    m[q][i] = s * x + c * y;
+                }
+            }
+        }
+        if !rotated {
+            break;
+        }
+    }
+    let mut values: Vec<f64> = (0..k)
+        .map(|c| m[c][..len].iter().map(|v| v * v).sum::<f64>().sqrt())
+        .collect();
+    values.sort_by(|a, b| b.total_cmp(a));
+    values
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solve_matches_a_hand_example() {
+        // J = I (first 3 columns of 6x6 identity), λ = 1: (I + I) x = e → x = e / 2.
+        let j = [
+            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+        ];
+        let e = [2.0, 4.0, 6.0, 1.0, 1.0, 1.0];
+        let mut x = [0.0; MAX_DOF];
+        damped_normal_solve(&j, &e, 1.0, &mut x).unwrap();
+        assert_eq!(&x[..3], &[1.0, 2.0, 3.0]);
+    }
+
+    #[test]
+    fn singular_values_of_a_diagonal_and_a_rank_deficient_matrix() {
+        let cols = [
+            [3.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 2.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ];
+        assert_eq!(singular_values(&cols, 6), vec![3.0, 2.0, 0.0]);
+        // 6 × 7: seven columns, six singular values.
+        let mut wide = [[0.0; 6]; 7];
+        for (c, col) in wide.iter_mut().enumerate().take(6) {
+            col[c] = (c + 1) as f64;
+        }
+        wide[6] = [1.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+        let s = singular_values(&wide, 6);
+        assert_eq!(s.len(), 6);
+        assert!(s.iter().all(|&v| v > 0.5));
+    }
+
+    #[test]
+    fn tiny_singular_values_are_resolved() {
+        // Two columns at an angle of 1e-12: σ_min ≈ 1e-12 · |a|.
+        let a = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let b = [1.0, 1e-12, 0.0, 0.0, 0.0, 0.0];
+        let s = singular_values(&[a, b], 6);
+        assert!((s[1] - 1e-12 / 2f64.sqrt()).abs() < 1e-20, "{s:?}");
+    }
+}

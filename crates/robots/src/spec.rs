@@ -1,0 +1,495 @@
+//! The reach spec (`reach.toml`): parsed into raw serde structs, then validated against the robot
+//! into [`ReachSpec`] ("parse, don't validate": a `ReachSpec` is always consistent).
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::str::FromStr;
+
+use kinematics::glam::{DAffine3, DMat3, DVec3};
+use kinematics::{Robot, RobotError};
+use serde::Deserialize;
+use thiserror::Error;
+
+/// Why a reach spec (or the robot package it belongs to) was refused.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum SpecError {
+    /// The URDF is bad.
+    #[error(transparent)]
+    Robot(#[from] RobotError),
+    /// The TOML does not parse or does not have the expected shape (unknown keys included).
+    #[error("reach spec is not valid TOML of the expected shape: {message}")]
+    Toml {
+        /// What the parser said.
+        message: String,
+    },
+    /// No robot with this id is embedded.
+    #[error("no built-in robot `{id}` (known: {known})", known = crate::BUILTIN.join(", "))]
+    UnknownRobot {
+        /// The id asked for.
+        id: String,
+    },
+    /// The spec defines neither `e1` nor `e2`.
+    #[error("the reach spec defines no environment (e1 or e2)")]
+    NoEnvironment,
+    /// The spec lacks the environment asked for.
+    #[error("the reach spec has no environment `{env}`")]
+    MissingEnv {
+        /// The environment.
+        env: EnvId,
+    },
+    /// A home names a joint the robot does not have.
+    #[error("{env}.home names joint `{joint}`, which the robot does not have")]
+    UnknownJoint {
+        /// The environment.
+        env: EnvId,
+        /// The unknown joint name.
+        joint: String,
+    },
+    /// A home leaves a joint out.
+    #[error("{env}.home gives no value for joint `{joint}`")]
+    MissingJoint {
+        /// The environment.
+        env: EnvId,
+        /// The joint without a value.
+        joint: String,
+    },
+    /// A home value lies outside its joint's limits.
+    #[error("{env}.home: joint `{joint}` = {value} lies outside [{lower}, {upper}]")]
+    HomeOutOfLimits {
+        /// The environment.
+        env: EnvId,
+        /// The joint.
+        joint: String,
+        /// Its home value.
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+    /// A box has no volume along an axis (`max ≤ min`).
+    #[error("{env}.{which} is empty along {axis}: min {min} ≥ max {max}")]
+    EmptyBox {
+        /// The environment.
+        env: EnvId,
+        /// `search_box` or `target_box`.
+        which: &'static str,
+        /// `x`, `y` or `z`.
+        axis: char,
+        /// Its min along that axis.
+        min: f64,
+        /// Its max along that axis.
+        max: f64,
+    },
+    /// The target box reaches outside the search box.
+    #[error("{env}.target_box is not inside {env}.search_box")]
+    TargetBoxOutsideSearchBox {
+        /// The environment.
+        env: EnvId,
+    },
+    /// A pair names a collider the robot does not have.
+    #[error("collision.self_pairs names collider `{name}`, which the URDF does not define")]
+    UnknownCollider {
+        /// The unknown collider name.
+        name: String,
+    },
+    /// A number is NaN or infinite.
+    #[error("{field} is not finite ({value})")]
+    NonFinite {
+        /// Where it sits.
+        field: String,
+        /// The value.
+        value: f64,
+    },
+    /// A value is out of its allowed range.
+    #[error("{field}: {reason}")]
+    InvalidValue {
+        /// Where it sits.
+        field: String,
+        /// What is wrong.
+        reason: &'static str,
+    },
+}
+
+/// The paper's two environments.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum EnvId {
+    /// No obstacle (the original mode "Default").
+    E1,
+    /// One static obstacle (the original mode "Collision-Free").
+    E2,
+}
+
+impl EnvId {
+    /// `"e1"` or `"e2"`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            EnvId::E1 => "e1",
+            EnvId::E2 => "e2",
+        }
+    }
+}
+
+impl fmt::Display for EnvId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for EnvId {
+    type Err = SpecError;
+    fn from_str(s: &str) -> Result<Self, SpecError> {
+        match s.to_ascii_lowercase().as_str() {
+            "e1" => Ok(EnvId::E1),
+            "e2" => Ok(EnvId::E2),
+            _ => Err(SpecError::InvalidValue {
+                field: format!("environment `{s}`"),
+                reason: "expected e1 or e2",
+            }),
+        }
+    }
+}
+
+/// An axis-aligned box `[min, max]` (closed: points on the faces are inside).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aabb {
+    /// Lowest corner.
+    pub min: DVec3,
+    /// Highest corner.
+    pub max: DVec3,
+}
+
+impl Aabb {
+    /// Whether `p` lies in the closed box (the paper's inclusive point test).
+    pub fn contains(&self, p: DVec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+    /// Whether `other` lies entirely inside.
+    pub fn contains_box(&self, other: &Aabb) -> bool {
+        self.contains(other.min) && self.contains(other.max)
+    }
+    /// Centre.
+    pub fn centre(&self) -> DVec3 {
+        (self.min + self.max) * 0.5
+    }
+    /// Full edge lengths.
+    pub fn size(&self) -> DVec3 {
+        self.max - self.min
+    }
+    /// `p` clamped into the box.
+    pub fn clamp(&self, p: DVec3) -> DVec3 {
+        p.clamp(self.min, self.max)
+    }
+}
+
+/// A static obstacle: a sphere, tested as an axis-aligned box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Obstacle {
+    /// Centre of the sphere (and of its box).
+    pub centre: DVec3,
+    /// Sphere radius.
+    pub radius: f64,
+    /// Full edge lengths of the box the paper's code tests (2r plus PyBullet's 2 mm margin per
+    /// side, as it measured them).
+    pub aabb_size: DVec3,
+}
+
+impl Obstacle {
+    /// The obstacle's test box.
+    pub fn aabb(&self) -> Aabb {
+        Aabb {
+            min: self.centre - self.aabb_size * 0.5,
+            max: self.centre + self.aabb_size * 0.5,
+        }
+    }
+}
+
+/// One environment of a robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnvSpec {
+    /// Which one.
+    pub id: EnvId,
+    /// Joint values at reset, in the robot's joint order.
+    pub home: Vec<f64>,
+    /// Commanded tool positions outside this box end the episode (no motion).
+    pub search_box: Aabb,
+    /// Targets are drawn uniformly from this box.
+    pub target_box: Aabb,
+    /// The obstacle (E2).
+    pub obstacle: Option<Obstacle>,
+    /// Success when the tool is closer than this to the target (strict).
+    pub distance_threshold: f64,
+    /// Episode length limit.
+    pub max_episode_steps: u32,
+}
+
+/// A validated reach spec.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReachSpec {
+    /// Robot id.
+    pub id: String,
+    /// Display name.
+    pub name: String,
+    /// URDF file name, beside the spec.
+    pub urdf: String,
+    /// Self-collision pairs as indices into [`Robot::colliders`].
+    pub self_pairs: Vec<(usize, usize)>,
+    /// The same pairs by collider name.
+    pub self_pair_names: Vec<(String, String)>,
+    envs: Vec<EnvSpec>,
+}
+
+impl ReachSpec {
+    /// The environment `id`.
+    ///
+    /// # Errors
+    /// [`SpecError::MissingEnv`] when the spec does not define it.
+    pub fn env(&self, id: EnvId) -> Result<&EnvSpec, SpecError> {
+        self.envs
+            .iter()
+            .find(|e| e.id == id)
+            .ok_or(SpecError::MissingEnv { env: id })
+    }
+
+    /// Every environment defined.
+    pub fn envs(&self) -> &[EnvSpec] {
+        &self.envs
+    }
+
+    /// Parses and validates a spec against `robot`. Returns the spec and, if the spec carries a
+    /// verbatim base matrix, that matrix (to apply with [`Robot::with_base`]).
+    ///
+    /// # Errors
+    /// A [`SpecError`] naming the problem.
+    pub fn from_toml(text: &str, robot: &Robot) -> Result<(Self, Option<DAffine3>), SpecError> {
+        let raw: RawSpec = toml::from_str(text).map_err(|e| SpecError::Toml {
+            message: e.to_string(),
+        })?;
+        let base = raw.base_transform.as_ref().map(|m| base_matrix(m)).transpose()?;
+        let mut self_pairs = Vec::new();
+        let mut self_pair_names = Vec::new();
+        for [a, b] in &raw.collision.self_pairs {
+            let index = |name: &String| {
+                robot
+                    .collider_index(name)
+                    .ok_or_else(|| SpecError::UnknownCollider { name: name.clone() })
+            };
+            let (i, j) = (index(a)?, index(b)?);
+            if i == j {
+                return Err(SpecError::InvalidValue {
+                    field: format!("collision.self_pairs [{a}, {b}]"),
+                    reason: "a collider cannot collide with itself",
+                });
+            }
+            self_pairs.push((i, j));
+            self_pair_names.push((a.clone(), b.clone()));
+        }
+        let mut envs = Vec::new();
+        for (id, raw_env) in [(EnvId::E1, &raw.e1), (EnvId::E2, &raw.e2)] {
+            if let Some(raw_env) = raw_env {
+                envs.push(env_spec(id, raw_env, robot)?);
+            }
+        }
+        if envs.is_empty() {
+            return Err(SpecError::NoEnvironment);
+        }
+        Ok((
+            Self {
+                id: raw.id,
+                name: raw.name,
+                urdf: raw.urdf,
+                self_pairs,
+                self_pair_names,
+                envs,
+            },
+            base,
+        ))
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpec {
+    id: String,
+    name: String,
+    urdf: String,
+    #[serde(default)]
+    base_transform: Option<Vec<Vec<f64>>>,
+    #[serde(default)]
+    collision: RawCollision,
+    #[serde(default)]
+    e1: Option<RawEnv>,
+    #[serde(default)]
+    e2: Option<RawEnv>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCollision {
+    #[serde(default)]
+    self_pairs: Vec<[String; 2]>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEnv {
+    max_episode_steps: u32,
+    distance_threshold: f64,
+    home: BTreeMap<String, f64>,
+    search_box: RawBox,
+    target_box: RawBox,
+    #[serde(default)]
+    obstacle: Option<RawObstacle>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBox {
+    min: [f64; 3],
+    max: [f64; 3],
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObstacle {
+    centre: [f64; 3],
+    radius: f64,
+    aabb_size: [f64; 3],
+}
+
+fn finite(field: impl FnOnce() -> String, values: &[f64]) -> Result<(), SpecError> {
+    match values.iter().find(|v| !v.is_finite()) {
+        Some(&value) => Err(SpecError::NonFinite {
+            field: field(),
+            value,
+        }),
+        None => Ok(()),
+    }
+}
+
+fn base_matrix(rows: &[Vec<f64>]) -> Result<DAffine3, SpecError> {
+    let shape_ok = rows.len() == 4 && rows.iter().all(|r| r.len() == 4);
+    if !shape_ok {
+        return Err(SpecError::InvalidValue {
+            field: "base_transform".into(),
+            reason: "must be a 4 × 4 matrix (4 rows of 4 numbers)",
+        });
+    }
+    for row in rows {
+        finite(|| "base_transform".into(), row)?;
+    }
+    if rows[3] != [0.0, 0.0, 0.0, 1.0] {
+        return Err(SpecError::InvalidValue {
+            field: "base_transform".into(),
+            reason: "the last row must be [0, 0, 0, 1]",
+        });
+    }
+    Ok(DAffine3 {
+        matrix3: DMat3::from_cols(
+            DVec3::new(rows[0][0], rows[1][0], rows[2][0]),
+            DVec3::new(rows[0][1], rows[1][1], rows[2][1]),
+            DVec3::new(rows[0][2], rows[1][2], rows[2][2]),
+        ),
+        translation: DVec3::new(rows[0][3], rows[1][3], rows[2][3]),
+    })
+}
+
+fn aabb(env: EnvId, which: &'static str, raw: &RawBox) -> Result<Aabb, SpecError> {
+    finite(|| format!("{env}.{which}.min"), &raw.min)?;
+    finite(|| format!("{env}.{which}.max"), &raw.max)?;
+    for (axis, (min, max)) in ['x', 'y', 'z'].into_iter().zip(raw.min.into_iter().zip(raw.max)) {
+        if max <= min {
+            return Err(SpecError::EmptyBox {
+                env,
+                which,
+                axis,
+                min,
+                max,
+            });
+        }
+    }
+    Ok(Aabb {
+        min: DVec3::from_array(raw.min),
+        max: DVec3::from_array(raw.max),
+    })
+}
+
+fn env_spec(id: EnvId, raw: &RawEnv, robot: &Robot) -> Result<EnvSpec, SpecError> {
+    for name in raw.home.keys() {
+        if robot.joint_index(name).is_none() {
+            return Err(SpecError::UnknownJoint {
+                env: id,
+                joint: name.clone(),
+            });
+        }
+    }
+    let mut home = Vec::with_capacity(robot.dof());
+    for joint in robot.joints() {
+        let value = *raw
+            .home
+            .get(joint.name())
+            .ok_or_else(|| SpecError::MissingJoint {
+                env: id,
+                joint: joint.name().to_owned(),
+            })?;
+        finite(|| format!("{id}.home.{}", joint.name()), &[value])?;
+        let limits = joint.limits();
+        if !limits.contains(value) {
+            return Err(SpecError::HomeOutOfLimits {
+                env: id,
+                joint: joint.name().to_owned(),
+                value,
+                lower: limits.lower,
+                upper: limits.upper,
+            });
+        }
+        home.push(value);
+    }
+    let search_box = aabb(id, "search_box", &raw.search_box)?;
+    let target_box = aabb(id, "target_box", &raw.target_box)?;
+    if !search_box.contains_box(&target_box) {
+        return Err(SpecError::TargetBoxOutsideSearchBox { env: id });
+    }
+    finite(|| format!("{id}.distance_threshold"), &[raw.distance_threshold])?;
+    if raw.distance_threshold <= 0.0 {
+        return Err(SpecError::InvalidValue {
+            field: format!("{id}.distance_threshold"),
+            reason: "must be positive",
+        });
+    }
+    if raw.max_episode_steps == 0 {
+        return Err(SpecError::InvalidValue {
+            field: format!("{id}.max_episode_steps"),
+            reason: "must be at least 1",
+        });
+    }
+    let obstacle = match &raw.obstacle {
+        None => None,
+        Some(o) => {
+            finite(|| format!("{id}.obstacle.centre"), &o.centre)?;
+            finite(|| format!("{id}.obstacle.radius"), &[o.radius])?;
+            finite(|| format!("{id}.obstacle.aabb_size"), &o.aabb_size)?;
+            if o.radius <= 0.0 || o.aabb_size.iter().any(|&s| s <= 0.0) {
+                return Err(SpecError::InvalidValue {
+                    field: format!("{id}.obstacle"),
+                    reason: "radius and aabb_size must be positive",
+                });
+            }
+            Some(Obstacle {
+                centre: DVec3::from_array(o.centre),
+                radius: o.radius,
+                aabb_size: DVec3::from_array(o.aabb_size),
+            })
+        }
+    };
+    Ok(EnvSpec {
+        id,
+        home,
+        search_box,
+        target_box,
+        obstacle,
+        distance_threshold: raw.distance_threshold,
+        max_episode_steps: raw.max_episode_steps,
+    })
+}

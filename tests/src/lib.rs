@@ -1,0 +1,152 @@
+//! Support for reachlab's cross-crate tests: finding the oracle data computed by the paper's own
+//! code, and small helpers shared by the test files in `tests/`.
+//!
+//! Reference files are read from `REACHLAB_REFERENCE_DIR` (default `../shared/reference` beside
+//! the repository). A test whose file is missing prints why and returns early, unless
+//! `REACHLAB_REQUIRE_REFERENCE=1`, when the absence is a failure. Tests read whatever cases a file
+//! holds: the acceptance checks run them on a held-back set with other seeds and counts.
+
+use serde_json::Value;
+
+mod generated {
+    include!(concat!(env!("OUT_DIR"), "/reference_paths.rs"));
+}
+
+pub use robots;
+
+/// Prints a line to the test output (stdout natively, the console under wasm-bindgen-test).
+pub fn note(message: &str) {
+    #[cfg(target_arch = "wasm32")]
+    wasm_bindgen_test::console_log!("{}", message);
+    #[cfg(not(target_arch = "wasm32"))]
+    println!("{message}");
+}
+
+/// Whether a missing reference file must fail the test.
+pub fn reference_required() -> bool {
+    #[cfg(target_arch = "wasm32")]
+    {
+        generated::REQUIRE
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        std::env::var("REACHLAB_REQUIRE_REFERENCE").is_ok_and(|v| v == "1")
+    }
+}
+
+/// The reference folder in use.
+pub fn reference_dir() -> String {
+    #[cfg(target_arch = "wasm32")]
+    {
+        generated::EMBEDDED_DIR.to_owned()
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        std::env::var("REACHLAB_REFERENCE_DIR").unwrap_or_else(|_| generated::DEFAULT_DIR.to_owned())
+    }
+}
+
+fn read(name: &str) -> Option<String> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        generated::FILES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, text)| (*text).to_owned())
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        std::fs::read_to_string(std::path::Path::new(&reference_dir()).join(name)).ok()
+    }
+}
+
+/// Loads and parses a reference file, or returns `None` after saying why the test is skipped.
+///
+/// # Panics
+/// When the file is missing and `REACHLAB_REQUIRE_REFERENCE=1`, or when it is not JSON.
+pub fn reference(name: &str) -> Option<Value> {
+    match read(name) {
+        Some(text) => match serde_json::from_str(&text) {
+            Ok(v) => Some(v),
+            Err(e) => panic!("reference file {name} is not valid JSON: {e}"),
+        },
+        None => {
+            let message = format!(
+                "reference file {name} not found in {} (set REACHLAB_REFERENCE_DIR)",
+                reference_dir()
+            );
+            if reference_required() {
+                panic!("{message}, and REACHLAB_REQUIRE_REFERENCE=1");
+            }
+            note(&format!("SKIPPED: {message}"));
+            None
+        }
+    }
+}
+
+/// A JSON number array as `Vec<f64>`.
+///
+/// # Panics
+/// When the value is not an array of numbers (a malformed reference file).
+pub fn f64s(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("expected an array, got {v}"))
+        .iter()
+        .map(|x| x.as_f64().unwrap_or_else(|| panic!("expected a number, got {x}")))
+        .collect()
+}
+
+/// A JSON matrix (rows of numbers) as `Vec<Vec<f64>>`.
+pub fn matrix(v: &Value) -> Vec<Vec<f64>> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("expected a matrix, got {v}"))
+        .iter()
+        .map(f64s)
+        .collect()
+}
+
+/// A row-major 4 × 4 homogeneous matrix as a [`kinematics::glam::DAffine3`].
+pub fn affine(v: &Value) -> kinematics::glam::DAffine3 {
+    use kinematics::glam::{DAffine3, DMat3, DVec3};
+    let m = matrix(v);
+    DAffine3 {
+        matrix3: DMat3::from_cols(
+            DVec3::new(m[0][0], m[1][0], m[2][0]),
+            DVec3::new(m[0][1], m[1][1], m[2][1]),
+            DVec3::new(m[0][2], m[1][2], m[2][2]),
+        ),
+        translation: DVec3::new(m[0][3], m[1][3], m[2][3]),
+    }
+}
+
+/// Largest absolute entry-wise difference between two affine transforms (3 × 4 part).
+pub fn affine_diff(a: &kinematics::glam::DAffine3, b: &kinematics::glam::DAffine3) -> f64 {
+    let ma = a.matrix3.to_cols_array();
+    let mb = b.matrix3.to_cols_array();
+    let rot = ma.iter().zip(&mb).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    rot.max((a.translation - b.translation).abs().max_element())
+}
+
+/// The entries of a JSON object in document order (`serde_json` keeps insertion order only with
+/// `preserve_order`; the reference files list robots in the paper's order, but tests must not
+/// depend on it, so this sorts by key for determinism).
+pub fn entries(v: &Value) -> Vec<(&String, &Value)> {
+    let mut e: Vec<_> = v
+        .as_object()
+        .unwrap_or_else(|| panic!("expected an object, got a {v}"))
+        .iter()
+        .collect();
+    e.sort_by(|a, b| a.0.cmp(b.0));
+    e
+}
+
+/// A built-in robot from its URDF alone, without the spec's verbatim base matrix. The paper's
+/// IRB 14000 mounts are rounded to four decimals (not exactly a rotation); property tests that
+/// compare orientations use the URDF's proper rotation instead.
+///
+/// # Panics
+/// For an unknown id or a bad embedded URDF (a defect of the repository).
+pub fn urdf_robot(id: &str) -> kinematics::Robot {
+    let (urdf, _) = robots::builtin_files(id).unwrap_or_else(|| panic!("no robot {id}"));
+    kinematics::Robot::from_urdf_str(urdf).unwrap_or_else(|e| panic!("{id}: {e}"))
+}
