@@ -213,7 +213,7 @@
     <parent link="link_5"/>
     <child link="link_6"/>
     <axis xyz="0 0 1.0"/>
-    <limit lower="-3.9968039870670142" upper="3.9968039870670142" velocity="1.0" effort="6.0"/>
+    <limit lower="-3.9968039870670147" upper="3.9968039870670147" velocity="1.0" effort="6.0"/>
   </joint>
   <link name="link_6">
     <visual name="joint_6_housing">

@@ -119,9 +119,19 @@ impl Robot {
     /// Jacobian from frames already computed. No checks.
     #[inline]
     pub(crate) fn jacobian_from_frames(&self, frames: &[DAffine3], ee: &DAffine3) -> Jacobian {
-        let mut cols = [[0.0; 6]; MAX_DOF];
+        let mut jacobian = Jacobian {
+            dof: self.dof(),
+            cols: [[0.0; 6]; MAX_DOF],
+        };
+        self.jacobian_into(frames, ee, &mut jacobian);
+        jacobian
+    }
+
+    /// Jacobian from frames already computed, written in place. No checks.
+    #[inline]
+    pub(crate) fn jacobian_into(&self, frames: &[DAffine3], ee: &DAffine3, jacobian: &mut Jacobian) {
         let p_ee = ee.translation;
-        for ((joint, frame), col) in self.joints.iter().zip(frames).zip(cols.iter_mut()) {
+        for ((joint, frame), col) in self.joints.iter().zip(frames).zip(jacobian.cols.iter_mut()) {
             let a = frame.matrix3 * joint.axis.vector();
             match joint.kind {
                 JointKind::Revolute => {
@@ -133,10 +143,7 @@ impl Robot {
                 }
             }
         }
-        Jacobian {
-            dof: self.dof(),
-            cols,
-        }
+        jacobian.dof = self.dof();
     }
 
     /// World poses of every joint frame and of the tool for joint values `q`.

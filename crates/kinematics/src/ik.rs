@@ -18,7 +18,7 @@
 
 use glam::{DAffine3, DVec3};
 
-use crate::linalg::{damped_normal_solve, singular_values};
+use crate::linalg::{NormalEquations, min_singular_value_at_most};
 use crate::rotation::{self, Quat};
 use crate::{KinematicsError, MAX_DOF, Robot};
 
@@ -115,9 +115,8 @@ pub struct IkSolution {
     pub position_error: f64,
     /// Quaternion distance `min(|q_t − q|, |q_t + q|)` between target and result.
     pub orientation_error: f64,
-    /// Smallest singular value of the last Jacobian.
-    pub min_singular_value: f64,
-    /// `min_singular_value ≤ singular_threshold`.
+    /// The smallest singular value of the last Jacobian is at most `singular_threshold` (the
+    /// paper's `np.isclose(S, 0, atol=1e-10)` on the SVD of `J`).
     pub near_singular: bool,
 }
 
@@ -169,6 +168,7 @@ pub fn solve(
     let mut waypoints_reached = 0usize;
     let mut quadratic_error = f64::INFINITY;
     let mut dq = [0.0; MAX_DOF];
+    let mut normal = NormalEquations::new();
 
     'waypoints: for w in 0..config.waypoints {
         // numpy.linspace(0, 1, n): i · (1 / (n − 1)), the last one exactly 1.
@@ -188,7 +188,7 @@ pub fn solve(
         let mut exit_index = 0;
         for it in 0..config.max_iterations {
             exit_index = it;
-            jacobian = robot.jacobian_from_frames(&frames[..n], &ee);
+            robot.jacobian_into(&frames[..n], &ee, &mut jacobian);
             let dp = p_t - ee.translation;
             let dr = rotation::angle_axis_error(&r_t, &ee.matrix3);
             let e = [dp.x, dp.y, dp.z, dr.x, dr.y, dr.z];
@@ -199,7 +199,7 @@ pub fn solve(
                 break;
             }
             let lambda = quadratic_error + config.damping_bias;
-            if damped_normal_solve(jacobian.columns(), &e, lambda, &mut dq).is_none() {
+            if normal.solve(jacobian.columns(), &e, lambda, &mut dq).is_none() {
                 break;
             }
             for i in 0..n {
@@ -222,8 +222,7 @@ pub fn solve(
         waypoints_reached += 1;
     }
 
-    let sigma = singular_values(jacobian.columns(), 6);
-    let min_singular_value = sigma.last().copied().unwrap_or(0.0);
+    let near_singular = min_singular_value_at_most(jacobian.columns(), config.singular_threshold);
     Ok(IkSolution {
         theta: q[..n].to_vec(),
         converged,
@@ -233,7 +232,6 @@ pub fn solve(
         quadratic_error,
         position_error: (target.translation - ee.translation).length(),
         orientation_error: rotation::distance(&q1, &rotation::quat_from_matrix(&ee.matrix3)),
-        min_singular_value,
-        near_singular: min_singular_value <= config.singular_threshold,
+        near_singular,
     })
 }

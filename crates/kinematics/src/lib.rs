@@ -51,7 +51,7 @@ mod urdf;
 pub use error::{KinematicsError, RobotError};
 pub use fk::{Frames, Jacobian};
 pub use ik::{IkConfig, IkSolution, SlerpMode};
-pub use linalg::singular_values;
+pub use linalg::{min_singular_value_at_most, singular_values};
 pub use robot::{
     Collider, FrameRef, Geometry, Joint, JointKind, Limits, Link, Robot, Visual, MAX_DOF,
 };

@@ -2,41 +2,80 @@
 
 use crate::MAX_DOF;
 
-/// Solves `(JᵀJ + λI) x = Jᵀe` for the `n` columns of `j` (each `[f64; 6]`) by Cholesky.
-/// `λ > 0` keeps the matrix positive definite. Returns `None` if the factorisation breaks
-/// down (only possible with non-finite input).
-pub(crate) fn damped_normal_solve(
-    j: &[[f64; 6]],
-    e: &[f64; 6],
-    lambda: f64,
-    x: &mut [f64; MAX_DOF],
-) -> Option<()> {
-    let n = j.len();
-    let mut a = [[0.0f64; MAX_DOF]; MAX_DOF];
-    let mut b = [0.0f64; MAX_DOF];
-    for r in 0..n {
-        for c in 0..=r {
+/// Scratch space for the LM normal equations, reused across iterations so the solver never
+/// clears more than the `n × n` block it uses.
+pub(crate) struct NormalEquations {
+    a: [[f64; MAX_DOF]; MAX_DOF],
+    b: [f64; MAX_DOF],
+}
+
+impl NormalEquations {
+    pub(crate) fn new() -> Self {
+        Self {
+            a: [[0.0; MAX_DOF]; MAX_DOF],
+            b: [0.0; MAX_DOF],
+        }
+    }
+
+    /// Solves `(JᵀJ + λI) x = Jᵀe` for the `n` columns of `j` (each `[f64; 6]`) by Cholesky.
+    /// `λ > 0` keeps the matrix positive definite. Returns `None` if the factorisation breaks
+    /// down (only possible with non-finite input).
+    pub(crate) fn solve(
+        &mut self,
+        j: &[[f64; 6]],
+        e: &[f64; 6],
+        lambda: f64,
+        x: &mut [f64; MAX_DOF],
+    ) -> Option<()> {
+        let n = j.len();
+        let (a, b) = (&mut self.a, &mut self.b);
+        for r in 0..n {
+            for c in 0..=r {
+                let mut s = 0.0;
+                for k in 0..6 {
+                    s += j[r][k] * j[c][k];
+                }
+                a[r][c] = s;
+            }
+            a[r][r] += lambda;
             let mut s = 0.0;
             for k in 0..6 {
-                s += j[r][k] * j[c][k];
+                s += j[r][k] * e[k];
             }
-            a[r][c] = s;
+            b[r] = s;
         }
-        a[r][r] += lambda;
-        let mut s = 0.0;
-        for k in 0..6 {
-            s += j[r][k] * e[k];
+        if !cholesky_in_place(a, n) {
+            return None;
         }
-        b[r] = s;
+        // L y = b, then Lᵀ x = y.
+        for r in 0..n {
+            let mut s = b[r];
+            for k in 0..r {
+                s -= a[r][k] * x[k];
+            }
+            x[r] = s / a[r][r];
+        }
+        for r in (0..n).rev() {
+            let mut s = x[r];
+            for k in r + 1..n {
+                s -= a[k][r] * x[k];
+            }
+            x[r] = s / a[r][r];
+        }
+        Some(())
     }
-    // In-place Cholesky: lower triangle of `a` becomes L.
+}
+
+/// Lower-triangular Cholesky factor of the leading `n × n` block, in place. `false` when the
+/// block is not (numerically) positive definite.
+fn cholesky_in_place(a: &mut [[f64; MAX_DOF]; MAX_DOF], n: usize) -> bool {
     for c in 0..n {
         let mut d = a[c][c];
         for k in 0..c {
             d -= a[c][k] * a[c][k];
         }
         if !(d > 0.0) {
-            return None;
+            return false;
         }
         let d = d.sqrt();
         a[c][c] = d;
@@ -48,22 +87,50 @@ pub(crate) fn damped_normal_solve(
             a[r][c] = s / d;
         }
     }
-    // L y = b, then Lᵀ x = y.
-    for r in 0..n {
-        let mut s = b[r];
-        for k in 0..r {
-            s -= a[r][k] * x[k];
-        }
-        x[r] = s / a[r][r];
+    true
+}
+
+/// Whether the smallest singular value of a `6 × n` matrix (columns `columns`) is at most
+/// `threshold`.
+///
+/// A cheap certificate settles almost every call: with `G` the smaller Gram matrix (`JᵀJ` or
+/// `JJᵀ`, `k × k`), `σ_min² = λ_min(G) ≥ det G / tr(G)^(k−1)`, and `det G` comes from a
+/// Cholesky factorisation. When that bound clears the threshold by far more than the
+/// factorisation's round-off, the answer is "no"; otherwise the singular values are computed
+/// exactly ([`singular_values`]).
+pub fn min_singular_value_at_most(columns: &[[f64; 6]], threshold: f64) -> bool {
+    let n = columns.len();
+    if n == 0 {
+        return true;
     }
-    for r in (0..n).rev() {
-        let mut s = x[r];
-        for k in r + 1..n {
-            s -= a[k][r] * x[k];
+    let k = n.min(6);
+    let mut g = [[0.0f64; MAX_DOF]; MAX_DOF];
+    for r in 0..k {
+        for c in 0..=r {
+            let mut s = 0.0;
+            if n <= 6 {
+                for i in 0..6 {
+                    s += columns[r][i] * columns[c][i];
+                }
+            } else {
+                for col in columns {
+                    s += col[r] * col[c];
+                }
+            }
+            g[r][c] = s;
         }
-        x[r] = s / a[r][r];
     }
-    Some(())
+    let trace: f64 = (0..k).map(|i| g[i][i]).sum();
+    if cholesky_in_place(&mut g, k) && trace.is_finite() {
+        let det: f64 = (0..k).map(|i| g[i][i] * g[i][i]).product();
+        let lambda_bound = det / trace.powi(k as i32 - 1);
+        // Round-off of the factorisation perturbs eigenvalues by about k·ε·tr(G).
+        let noise = 1e3 * k as f64 * f64::EPSILON * trace;
+        if lambda_bound > threshold * threshold && lambda_bound > noise {
+            return false;
+        }
+    }
+    singular_values(columns, 6).last().is_none_or(|&s| s <= threshold)
 }
 
 /// Singular values of a `rows × cols` matrix given column by column (`columns[c][r]`), by
@@ -135,8 +202,10 @@ mod tests {
         ];
         let e = [2.0, 4.0, 6.0, 1.0, 1.0, 1.0];
         let mut x = [0.0; MAX_DOF];
-        damped_normal_solve(&j, &e, 1.0, &mut x).unwrap();
-        assert_eq!(&x[..3], &[1.0, 2.0, 3.0]);
+        NormalEquations::new().solve(&j, &e, 1.0, &mut x).unwrap();
+        for (got, want) in x[..3].iter().zip([1.0, 2.0, 3.0]) {
+            assert!((got - want).abs() < 1e-15, "{got} vs {want}");
+        }
     }
 
     #[test]
@@ -156,6 +225,33 @@ mod tests {
         let s = singular_values(&wide, 6);
         assert_eq!(s.len(), 6);
         assert!(s.iter().all(|&v| v > 0.5));
+    }
+
+    #[test]
+    fn the_singularity_certificate_agrees_with_the_singular_values() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for n in [3usize, 4, 6, 7] {
+            for trial in 0..2000 {
+                let mut cols: Vec<[f64; 6]> =
+                    (0..n).map(|_| core::array::from_fn(|_| next())).collect();
+                // Make some of them (nearly) rank deficient.
+                if trial % 3 == 0 {
+                    let scale = [0.0, 1e-12, 1e-9, 1e-6][trial % 4];
+                    let (a, b) = (cols[0], cols[1 % n]);
+                    cols[n - 1] = core::array::from_fn(|i| 0.3 * a[i] - 0.7 * b[i] + scale * next());
+                }
+                for threshold in [1e-10, 1e-8] {
+                    let exact = singular_values(&cols, 6).last().is_none_or(|&s| s <= threshold);
+                    assert_eq!(min_singular_value_at_most(&cols, threshold), exact, "n {n} trial {trial}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -180,3 +180,81 @@ impl JointTrajectory {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng, rngs::StdRng};
+
+    #[test]
+    fn end_points_and_zero_end_velocities_for_random_moves() {
+        let mut rng = StdRng::seed_from_u64(3);
+        for _ in 0..1000 {
+            let (s0, s1) = (rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
+            let tf = rng.random_range(0.05..2.0);
+            for p in [Profile::Lspb, Profile::Quintic] {
+                assert!((p.position(s0, s1, 0.0, tf) - s0).abs() < 1e-12);
+                assert!((p.position(s0, s1, tf, tf) - s1).abs() < 1e-12);
+                assert!(p.velocity(s0, s1, 0.0, tf).abs() < 1e-12);
+                assert!(p.velocity(s0, s1, tf, tf).abs() < 1e-9);
+                // Monotone between the end points.
+                let mut last = s0;
+                for i in 1..=100 {
+                    let s = p.position(s0, s1, tf * i as f64 / 100.0, tf);
+                    assert!((s - last) * (s1 - s0) >= -1e-12);
+                    last = s;
+                }
+            }
+            // Position is continuous at the LSPB blend boundaries.
+            let eps = 1e-9;
+            for tb in [tf / 3.0, 2.0 * tf / 3.0] {
+                let a = Profile::Lspb.position(s0, s1, tb - eps, tf);
+                let b = Profile::Lspb.position(s0, s1, tb + eps, tf);
+                assert!((a - b).abs() < 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn lspb_peak_velocity_is_one_and_a_half_times_the_mean() {
+        let mut rng = StdRng::seed_from_u64(4);
+        for _ in 0..1000 {
+            let (s0, s1) = (rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
+            let tf = rng.random_range(0.05..2.0);
+            let peak = (0..=1000)
+                .map(|i| Profile::Lspb.velocity(s0, s1, tf * i as f64 / 1000.0, tf).abs())
+                .fold(0.0, f64::max);
+            let expected = 1.5 * (s1 - s0).abs() / tf;
+            assert!((peak - expected).abs() <= 1e-9 * expected.max(1.0));
+            // Velocity is the derivative of position.
+            let t = rng.random_range(0.0..tf);
+            let h = 1e-6 * tf;
+            for p in [Profile::Lspb, Profile::Quintic] {
+                let fd = (p.position(s0, s1, t + h, tf) - p.position(s0, s1, t - h, tf)) / (2.0 * h);
+                assert!((fd - p.velocity(s0, s1, t, tf)).abs() < 1e-4 * (1.0 + expected));
+            }
+        }
+    }
+
+    #[test]
+    fn sampled_move_matches_the_paper_timing() {
+        let timing = Timing::default();
+        assert_eq!(timing.samples(), 101);
+        let start = [0.0, 1.0];
+        let end = [1.0, -1.0];
+        let traj = JointTrajectory::new(Profile::Lspb, timing, &start, &end);
+        let samples: Vec<Vec<f64>> = traj.samples().collect();
+        assert_eq!(samples.len(), 101);
+        assert_eq!(samples[0], start.to_vec());
+        assert!((samples[100][0] - 1.0).abs() < 1e-15 && (samples[100][1] + 1.0).abs() < 1e-15);
+        // The paper's measured facts: s[1] = 0.000225 Δ, s[50] = 0.5 Δ.
+        assert!((samples[1][0] - 0.000225).abs() < 1e-12);
+        assert!((samples[50][0] - 0.5).abs() < 1e-12);
+        let mut v = [0.0; 2];
+        traj.final_velocity_into(&mut v);
+        assert!((v[0] - 0.225).abs() < 1e-9 && (v[1] + 0.45).abs() < 1e-9, "{v:?}");
+        let quintic = JointTrajectory::new(Profile::Quintic, timing, &start, &end);
+        quintic.final_velocity_into(&mut v);
+        assert!((v[0] - 0.009_850_6).abs() < 1e-6, "{v:?}");
+    }
+}

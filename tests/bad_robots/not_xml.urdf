@@ -1,0 +1,1 @@
+this is a robot, honestly: <robot name="r"

@@ -1,0 +1,187 @@
+//! The corpus of bad robot files in `tests/bad_robots/`: each one gives the typed error that names
+//! its problem — never a panic, never a robot. Runs natively and under wasm-bindgen-test (the
+//! files are embedded at compile time).
+
+use kinematics::{Robot, RobotError};
+use robots::{EnvId, RobotPackage, SpecError};
+use wasm_bindgen_test::wasm_bindgen_test;
+
+macro_rules! corpus {
+    ($name:literal) => {
+        include_str!(concat!("../bad_robots/", $name))
+    };
+}
+
+fn urdf_error(text: &str) -> RobotError {
+    match Robot::from_urdf_str(text) {
+        Ok(robot) => panic!("a bad URDF loaded as robot `{}`", robot.name()),
+        Err(e) => e,
+    }
+}
+
+fn spec_error(spec: &str) -> SpecError {
+    let (urdf, _) = robots::builtin_files("ur3").expect("ur3");
+    match RobotPackage::from_strs(urdf, spec) {
+        Ok(_) => panic!("a bad spec loaded"),
+        Err(e) => e,
+    }
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn not_xml() {
+    let e = urdf_error(corpus!("not_xml.urdf"));
+    assert!(matches!(e, RobotError::Urdf { .. }), "{e:?}");
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn missing_parent() {
+    let e = urdf_error(corpus!("missing_parent.urdf"));
+    assert!(
+        matches!(&e, RobotError::UnknownLink { joint, role: "parent", link } if joint == "joint_2" && link == "ghost_link"),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("ghost_link"));
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn loop_of_joints() {
+    let e = urdf_error(corpus!("loop.urdf"));
+    assert!(matches!(e, RobotError::Loop { .. }), "{e:?}");
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn branching_chain() {
+    let e = urdf_error(corpus!("branching.urdf"));
+    assert!(
+        matches!(&e, RobotError::Branching { link, joints } if link == "base_link" && joints.len() == 2),
+        "{e:?}"
+    );
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn unknown_joint_type() {
+    let e = urdf_error(corpus!("unknown_joint_type.urdf"));
+    assert!(
+        matches!(&e, RobotError::UnsupportedJointType { joint, kind } if joint == "wrist_ball" && kind == "ball"),
+        "{e:?}"
+    );
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn floating_joint() {
+    let e = urdf_error(corpus!("floating_joint.urdf"));
+    assert!(
+        matches!(&e, RobotError::UnsupportedJointType { joint, kind } if joint == "free_flyer" && kind == "floating"),
+        "{e:?}"
+    );
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn non_finite_number() {
+    let e = urdf_error(corpus!("non_finite.urdf"));
+    assert!(
+        matches!(&e, RobotError::NonFinite { element, value } if element.contains("joint_2") && value.is_nan()),
+        "{e:?}"
+    );
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn lower_limit_above_upper() {
+    let e = urdf_error(corpus!("lower_above_upper.urdf"));
+    assert!(
+        matches!(&e, RobotError::InvalidLimits { joint, lower, upper } if joint == "elbow" && *lower == 2.0 && *upper == 1.5),
+        "{e:?}"
+    );
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn two_roots() {
+    let e = urdf_error(corpus!("two_roots.urdf"));
+    assert!(matches!(e, RobotError::SeveralRoots { .. }), "{e:?}");
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn no_movable_joint() {
+    let e = urdf_error(corpus!("no_movable_joint.urdf"));
+    assert!(matches!(e, RobotError::NoMovableJoints), "{e:?}");
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn spec_naming_an_unknown_joint() {
+    let e = spec_error(corpus!("spec_unknown_joint.toml"));
+    assert!(
+        matches!(&e, SpecError::UnknownJoint { env: EnvId::E1, joint } if joint == "joint_9"),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("joint_9"));
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn spec_missing_a_joint() {
+    let e = spec_error(corpus!("spec_missing_joint.toml"));
+    assert!(
+        matches!(&e, SpecError::MissingJoint { env: EnvId::E1, joint } if joint == "joint_1"),
+        "{e:?}"
+    );
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn spec_with_an_empty_search_box() {
+    let e = spec_error(corpus!("spec_empty_search_box.toml"));
+    assert!(
+        matches!(e, SpecError::EmptyBox { env: EnvId::E1, which: "search_box", axis: 'y', .. }),
+        "{e:?}"
+    );
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn spec_home_out_of_limits() {
+    let e = spec_error(corpus!("spec_home_out_of_limits.toml"));
+    assert!(
+        matches!(&e, SpecError::HomeOutOfLimits { joint, value, .. } if joint == "joint_1" && *value == 4.0),
+        "{e:?}"
+    );
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn spec_target_box_outside_search_box() {
+    let e = spec_error(corpus!("spec_target_outside.toml"));
+    assert!(matches!(e, SpecError::TargetBoxOutsideSearchBox { env: EnvId::E1 }), "{e:?}");
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn spec_with_an_unknown_key() {
+    let e = spec_error(corpus!("spec_unknown_key.toml"));
+    assert!(
+        matches!(&e, SpecError::Toml { message } if message.contains("serach_box")),
+        "{e:?}"
+    );
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn spec_naming_an_unknown_collider() {
+    let e = spec_error(corpus!("spec_unknown_collider.toml"));
+    assert!(
+        matches!(&e, SpecError::UnknownCollider { name } if name == "Joint_33"),
+        "{e:?}"
+    );
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn the_six_robots_load_with_both_environments() {
+    for id in robots::BUILTIN {
+        let package = robots::builtin(id).unwrap_or_else(|e| panic!("{id}: {e}"));
+        assert_eq!(package.spec.id, id);
+        for env in [EnvId::E1, EnvId::E2] {
+            let spec = package.spec.env(env).expect("env");
+            assert_eq!(spec.home.len(), package.robot.dof());
+            assert!(spec.search_box.contains_box(&spec.target_box));
+            assert_eq!(spec.obstacle.is_some(), env == EnvId::E2);
+        }
+        assert!(!package.spec.self_pairs.is_empty());
+    }
+    assert!(matches!(
+        robots::builtin("kuka"),
+        Err(SpecError::UnknownRobot { id }) if id == "kuka"
+    ));
+}
