@@ -150,3 +150,30 @@ pub fn urdf_robot(id: &str) -> kinematics::Robot {
     let (urdf, _) = robots::builtin_files(id).unwrap_or_else(|| panic!("no robot {id}"));
     kinematics::Robot::from_urdf_str(urdf).unwrap_or_else(|e| panic!("{id}: {e}"))
 }
+
+/// FNV-1a over the bits of a sequence of `f64`: a fingerprint of a trajectory that must be
+/// identical on every target.
+#[derive(Debug, Clone, Copy)]
+pub struct Fingerprint(pub u64);
+
+impl Default for Fingerprint {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fingerprint {
+    /// Mixes in one value.
+    pub fn add(&mut self, v: f64) {
+        for byte in v.to_bits().to_le_bytes() {
+            self.0 ^= u64::from(byte);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    /// Mixes in many values.
+    pub fn extend(&mut self, values: &[f64]) {
+        for &v in values {
+            self.add(v);
+        }
+    }
+}

@@ -1,6 +1,8 @@
 //! reachlab's developer commands. Run `cargo xtask help`.
 
 mod robots;
+mod test;
+mod tools;
 
 use std::path::{Path, PathBuf};
 
@@ -9,7 +11,9 @@ use anyhow::{Result, bail};
 const HELP: &str = "\
 cargo xtask <command>
 
-  test            run every test (native, wasm in Node); installs missing tools first
+  test [--no-install]
+                  run every test (native, wasm in Node); installs missing tools first
+  setup           install what the tests need (wasm32 target, wasm-bindgen-cli, ...)
   robots [--from FILE] [--out DIR]
                   write robots/<id>/{<id>.urdf, reach.toml} from the paper's robot numbers
                   (default: ../shared/reference/robots.json beside the repository)
@@ -44,6 +48,8 @@ fn main() -> Result<()> {
             }
             robots::generate(&from, &out)
         }
+        "test" => test::run(&root(), &args[1..]),
+        "setup" => test::setup(&root()),
         "help" | "--help" | "-h" => {
             print!("{HELP}");
             Ok(())

@@ -66,7 +66,7 @@ impl Jacobian {
 fn rotate(m: DMat3, axis: &Axis, angle: f64) -> DMat3 {
     match *axis {
         Axis::Z(sign) => {
-            let (s, c) = (sign * angle).sin_cos();
+            let (s, c) = crate::math::sin_cos(sign * angle);
             DMat3::from_cols(
                 m.x_axis * c + m.y_axis * s,
                 m.y_axis * c - m.x_axis * s,
@@ -74,14 +74,14 @@ fn rotate(m: DMat3, axis: &Axis, angle: f64) -> DMat3 {
             )
         }
         Axis::X(sign) => {
-            let (s, c) = (sign * angle).sin_cos();
+            let (s, c) = crate::math::sin_cos(sign * angle);
             DMat3::from_cols(
                 m.x_axis,
                 m.y_axis * c + m.z_axis * s,
                 m.z_axis * c - m.y_axis * s,
             )
         }
-        Axis::General(a) => m * DMat3::from_axis_angle(a, angle),
+        Axis::General(a) => m * crate::math::axis_angle(a, angle),
     }
 }
 

@@ -43,6 +43,7 @@ mod error;
 mod fk;
 pub mod ik;
 mod linalg;
+pub mod math;
 mod robot;
 pub mod rotation;
 pub mod trajectory;

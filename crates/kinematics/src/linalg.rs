@@ -191,8 +191,9 @@ pub fn singular_values(columns: &[[f64; 6]], rows: usize) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use wasm_bindgen_test::wasm_bindgen_test;
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn solve_matches_a_hand_example() {
         // J = I (first 3 columns of 6x6 identity), λ = 1: (I + I) x = e → x = e / 2.
         let j = [
@@ -208,7 +209,7 @@ mod tests {
         }
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn singular_values_of_a_diagonal_and_a_rank_deficient_matrix() {
         let cols = [
             [3.0, 0.0, 0.0, 0.0, 0.0, 0.0],
@@ -227,7 +228,7 @@ mod tests {
         assert!(s.iter().all(|&v| v > 0.5));
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn the_singularity_certificate_agrees_with_the_singular_values() {
         let mut seed = 0x2545_f491_4f6c_dd1du64;
         let mut next = || {
@@ -254,7 +255,7 @@ mod tests {
         }
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn tiny_singular_values_are_resolved() {
         // Two columns at an angle of 1e-12: σ_min ≈ 1e-12 · |a|.
         let a = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];

@@ -62,12 +62,12 @@ pub fn dot(a: &Quat, b: &Quat) -> f64 {
 /// `q^x = |q|^x (cos xθ, v̂ sin xθ)` with `θ = acos(w / |q|)`, as RoLE defines it.
 pub fn pow(q: &Quat, x: f64) -> Quat {
     let n = norm(q);
-    let theta = (q[0] / n).clamp(-1.0, 1.0).acos();
+    let theta = libm::acos((q[0] / n).clamp(-1.0, 1.0));
     let v = DVec3::new(q[1], q[2], q[3]);
     let v_len = v.length();
     let v_hat = if v_len < EPS { v } else { v / v_len };
-    let scale = n.powf(x);
-    let (s, c) = (x * theta).sin_cos();
+    let scale = libm::pow(n, x);
+    let (s, c) = crate::math::sin_cos(x * theta);
     [scale * c, scale * v_hat.x * s, scale * v_hat.y * s, scale * v_hat.z * s]
 }
 
@@ -181,7 +181,7 @@ pub fn angle_axis_error(desired: &DMat3, current: &DMat3) -> DVec3 {
     );
     let l_norm = l.length();
     if l_norm > EPS {
-        l * (l_norm.atan2(tr - 1.0) / l_norm)
+        l * (libm::atan2(l_norm, tr - 1.0) / l_norm)
     } else if tr <= 0.0 {
         DVec3::new(at(&r, 0, 0) + 1.0, at(&r, 1, 1) + 1.0, at(&r, 2, 2) + 1.0)
             * std::f64::consts::FRAC_PI_2
@@ -202,6 +202,7 @@ pub fn distance(a: &Quat, b: &Quat) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use wasm_bindgen_test::wasm_bindgen_test;
     use rand::{RngExt, SeedableRng, rngs::StdRng};
 
     fn random_unit(rng: &mut StdRng) -> Quat {
@@ -213,7 +214,7 @@ mod tests {
         ])
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn matrix_quaternion_round_trip_up_to_sign() {
         let mut rng = StdRng::seed_from_u64(7);
         for _ in 0..1000 {
@@ -223,7 +224,7 @@ mod tests {
         }
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn slerp_end_points_and_hemispheres() {
         let mut rng = StdRng::seed_from_u64(8);
         for _ in 0..500 {
@@ -241,7 +242,7 @@ mod tests {
         }
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn angle_axis_error_recovers_small_rotations() {
         let mut rng = StdRng::seed_from_u64(9);
         for _ in 0..500 {

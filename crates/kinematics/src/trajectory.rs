@@ -184,9 +184,10 @@ impl JointTrajectory {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use wasm_bindgen_test::wasm_bindgen_test;
     use rand::{RngExt, SeedableRng, rngs::StdRng};
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn end_points_and_zero_end_velocities_for_random_moves() {
         let mut rng = StdRng::seed_from_u64(3);
         for _ in 0..1000 {
@@ -215,7 +216,7 @@ mod tests {
         }
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn lspb_peak_velocity_is_one_and_a_half_times_the_mean() {
         let mut rng = StdRng::seed_from_u64(4);
         for _ in 0..1000 {
@@ -236,7 +237,7 @@ mod tests {
         }
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn sampled_move_matches_the_paper_timing() {
         let timing = Timing::default();
         assert_eq!(timing.samples(), 101);

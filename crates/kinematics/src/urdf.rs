@@ -101,9 +101,9 @@ fn check_finite(element: impl FnOnce() -> String, values: &[f64]) -> Result<(), 
 
 /// URDF `rpy`: R = Rz(yaw) · Ry(pitch) · Rx(roll).
 pub(crate) fn rotation_from_rpy(rpy: [f64; 3]) -> DMat3 {
-    let (sr, cr) = rpy[0].sin_cos();
-    let (sp, cp) = rpy[1].sin_cos();
-    let (sy, cy) = rpy[2].sin_cos();
+    let (sr, cr) = crate::math::sin_cos(rpy[0]);
+    let (sp, cp) = crate::math::sin_cos(rpy[1]);
+    let (sy, cy) = crate::math::sin_cos(rpy[2]);
     DMat3::from_cols(
         DVec3::new(cy * cp, sy * cp, -sp),
         DVec3::new(cy * sp * sr - sy * cr, sy * sp * sr + cy * cr, cp * sr),
@@ -427,8 +427,9 @@ fn from_document(doc: &urdf_rs::Robot) -> Result<Robot, RobotError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use wasm_bindgen_test::wasm_bindgen_test;
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn rpy_matches_the_urdf_convention() {
         // Rz(y) Ry(p) Rx(r) applied to x̂ for a pure yaw of 90°: x̂ → ŷ.
         let r = rotation_from_rpy([0.0, 0.0, std::f64::consts::FRAC_PI_2]);
@@ -439,7 +440,7 @@ mod tests {
         assert!((r * DVec3::Y - DVec3::Z).length() < 1e-15);
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn attribute_reader_handles_quotes_and_prefixes() {
         let tag = r#" name='j1' subtype="x" type="ball""#;
         assert_eq!(attribute(tag, "type"), Some("ball"));
