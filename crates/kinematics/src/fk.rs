@@ -116,15 +116,24 @@ impl Robot {
         t * self.tool
     }
 
-    /// Jacobian from frames already computed. No checks.
-    #[inline]
-    pub(crate) fn jacobian_from_frames(&self, frames: &[DAffine3], ee: &DAffine3) -> Jacobian {
+    /// The geometric Jacobian from joint frames and tool pose already computed (e.g. by
+    /// [`Robot::frames_into`]), without recomputing FK.
+    ///
+    /// # Errors
+    /// [`KinematicsError::DimensionMismatch`] when `frames` is shorter than the robot's dof.
+    pub fn jacobian_from_frames(&self, frames: &[DAffine3], ee: &DAffine3) -> Result<Jacobian, KinematicsError> {
+        if frames.len() < self.dof() {
+            return Err(KinematicsError::DimensionMismatch {
+                expected: self.dof(),
+                got: frames.len(),
+            });
+        }
         let mut jacobian = Jacobian {
             dof: self.dof(),
             cols: [[0.0; 6]; MAX_DOF],
         };
-        self.jacobian_into(frames, ee, &mut jacobian);
-        jacobian
+        self.jacobian_into(&frames[..self.dof()], ee, &mut jacobian);
+        Ok(jacobian)
     }
 
     /// Jacobian from frames already computed, written in place. No checks.
@@ -196,6 +205,6 @@ impl Robot {
         self.check_joint_vector(q)?;
         let mut frames = [DAffine3::IDENTITY; MAX_DOF];
         let ee = self.frames_unchecked(q, &mut frames);
-        Ok(self.jacobian_from_frames(&frames[..self.dof()], &ee))
+        self.jacobian_from_frames(&frames[..self.dof()], &ee)
     }
 }

@@ -161,7 +161,7 @@ pub fn solve(
     let q0: Quat = rotation::quat_from_matrix(&ee.matrix3);
     let q1: Quat = rotation::quat_from_matrix(&target.matrix3);
 
-    let mut jacobian = robot.jacobian_from_frames(&frames[..n], &ee);
+    let mut jacobian = robot.jacobian_from_frames(&frames[..n], &ee)?;
     let mut converged = true;
     let mut iterations = 0u32;
     let mut evaluations = 0u32;
