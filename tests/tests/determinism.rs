@@ -52,3 +52,52 @@ fn ik_walk_is_bit_identical_across_runs_and_targets() {
     assert_eq!(first, ik_walk(), "two runs in one process differ");
     assert_eq!(first, IK_WALK, "IK walk fingerprint {first:#018x} differs from the golden value");
 }
+
+/// Seeded random-action rollouts of every robot × env, fingerprinted step by step.
+fn env_rollouts() -> u64 {
+    use env::{ReachConfig, ReachEnv};
+    use rand::rngs::Xoshiro256PlusPlus;
+    let mut print = Fingerprint::default();
+    for id in robots::BUILTIN {
+        for env_id in [EnvId::E1, EnvId::E2] {
+            let mut env = ReachEnv::builtin(id, ReachConfig::paper(env_id)).expect("env");
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+            let (obs, _) = env.reset(Some(11)).expect("reset");
+            print.extend(&obs.desired_goal.iter().map(|&v| f64::from(v)).collect::<Vec<_>>());
+            for _ in 0..1000 {
+                // Half steered toward the target, half random, so episodes also succeed.
+                let p = env.achieved();
+                let d = env.desired();
+                let steer = rng.random_bool(0.5);
+                let a: [f32; 3] = core::array::from_fn(|i| {
+                    if steer {
+                        ((d[i] - p[i]) / 0.04).clamp(-1.0, 1.0)
+                    } else {
+                        rng.random_range(-1.0..=1.0f32)
+                    }
+                });
+                let step = env.step(&a).expect("step");
+                let o = &step.obs;
+                for v in o.observation.iter().chain(&o.desired_goal) {
+                    print.add(f64::from(*v));
+                }
+                print.add(f64::from(step.reward));
+                print.add(f64::from(u8::from(step.terminated) + 2 * u8::from(step.truncated)));
+                print.extend(env.joints());
+                if step.done() {
+                    env.reset(None).expect("reset");
+                }
+            }
+        }
+    }
+    print.0
+}
+
+const ENV_ROLLOUTS: u64 = 0xd965_1e01_435c_4dbe;
+
+#[wasm_bindgen_test(unsupported = test)]
+fn env_rollouts_are_bit_identical_across_runs_and_targets() {
+    let first = env_rollouts();
+    assert_eq!(first, env_rollouts(), "two runs in one process differ");
+    assert_eq!(first, ENV_ROLLOUTS, "env rollout fingerprint {first:#018x} differs from the golden value");
+}

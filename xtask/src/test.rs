@@ -14,7 +14,7 @@ use anyhow::Result;
 use crate::tools;
 
 /// Crates whose tests also run as wasm in Node.
-pub const WASM_NODE_PACKAGES: &[&str] = &["kinematics", "robots", "reachlab-tests"];
+pub const WASM_NODE_PACKAGES: &[&str] = &["kinematics", "robots", "collision", "gym", "env", "reachlab-tests"];
 
 /// Installs what the tests need.
 pub fn setup(root: &Path) -> Result<()> {

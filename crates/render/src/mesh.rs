@@ -152,8 +152,12 @@ fn lathe(pieces: &[&[ProfilePoint]], segments: u32) -> MeshData {
                 // (upper i) → (lower i) → (lower j) → (upper j).
                 match (upper_pole, lower_pole) {
                     (true, true) => {}
-                    (true, false) => mesh.indices.extend_from_slice(&[upper, lower + i, lower + j]),
-                    (false, true) => mesh.indices.extend_from_slice(&[upper + i, lower, upper + j]),
+                    (true, false) => mesh
+                        .indices
+                        .extend_from_slice(&[upper, lower + i, lower + j]),
+                    (false, true) => mesh
+                        .indices
+                        .extend_from_slice(&[upper + i, lower, upper + j]),
                     (false, false) => mesh.indices.extend_from_slice(&[
                         upper + i,
                         lower + i,
@@ -176,9 +180,18 @@ fn unit_cylinder(segments: u32) -> MeshData {
     let down = Vec2::new(0.0, -1.0);
     lathe(
         &[
-            &[ProfilePoint::new(0.0, 0.5, up), ProfilePoint::new(1.0, 0.5, up)],
-            &[ProfilePoint::new(1.0, 0.5, out), ProfilePoint::new(1.0, -0.5, out)],
-            &[ProfilePoint::new(1.0, -0.5, down), ProfilePoint::new(0.0, -0.5, down)],
+            &[
+                ProfilePoint::new(0.0, 0.5, up),
+                ProfilePoint::new(1.0, 0.5, up),
+            ],
+            &[
+                ProfilePoint::new(1.0, 0.5, out),
+                ProfilePoint::new(1.0, -0.5, out),
+            ],
+            &[
+                ProfilePoint::new(1.0, -0.5, down),
+                ProfilePoint::new(0.0, -0.5, down),
+            ],
         ],
         segments,
     )
@@ -193,13 +206,21 @@ fn capsule(radius: f32, half_length: f32, segments: u32, rings: u32) -> MeshData
         let polar = std::f32::consts::PI * k as f32 / rings as f32;
         let normal = Vec2::new(polar.sin(), polar.cos());
         // Exact zeros at the poles, so that they become single vertices.
-        let r = if k == 0 || k == rings { 0.0 } else { radius * normal.x };
+        let r = if k == 0 || k == rings {
+            0.0
+        } else {
+            radius * normal.x
+        };
         let z = radius * normal.y;
         if 2 * k == rings && half_length > 0.0 {
             profile.push(ProfilePoint::new(r, half_length, normal));
             profile.push(ProfilePoint::new(r, -half_length, normal));
         } else {
-            let offset = if 2 * k < rings { half_length } else { -half_length };
+            let offset = if 2 * k < rings {
+                half_length
+            } else {
+                -half_length
+            };
             profile.push(ProfilePoint::new(r, z + offset, normal));
         }
     }
@@ -344,7 +365,10 @@ mod tests {
                 let p = v.map(|v| Vec3::from(v.position));
                 let face = (p[1] - p[0]).cross(p[2] - p[0]);
                 let normals = v.iter().map(|v| Vec3::from(v.normal)).sum::<Vec3>();
-                assert!(face.dot(normals) > 0.0, "{shape:?}: face against its normals");
+                assert!(
+                    face.dot(normals) > 0.0,
+                    "{shape:?}: face against its normals"
+                );
                 volume += p[0].dot(p[1].cross(p[2])) / 6.0;
             }
             assert!(volume > 0.0, "{shape:?}: inside out");

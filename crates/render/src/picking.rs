@@ -37,8 +37,9 @@ impl Ray {
     }
 }
 
-/// Parallel rays and axes closer than this (|sin angle|²) count as parallel.
-const PARALLEL_EPS: f32 = 1e-10;
+/// A ray and an axis whose angle has `sin² < PARALLEL_EPS` (about 0.06°) count as parallel:
+/// `f32` cannot tell them apart reliably, and the closest point would jump anyway.
+const PARALLEL_EPS: f32 = 1e-6;
 
 /// Where `ray` meets the plane through `point` with normal `normal` (either orientation):
 /// `Some(t)` with `t ≥ 0`, or `None` when the ray is parallel to the plane or points away from it.

@@ -54,7 +54,7 @@ pub struct MeshInstance {
     /// (negative determinant) turns the mesh inside out and back-face culling hides its front.
     pub transform: Mat4,
     /// sRGB colour; alpha below 1 makes it translucent (drawn after all opaque geometry, sorted
-    /// back to front by the distance of its origin from the eye).
+    /// back to front by the distance of its origin from the eye); alpha 0 is not drawn.
     pub color: Color,
 }
 

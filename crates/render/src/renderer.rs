@@ -1,0 +1,864 @@
+//! The [`Renderer`]: GPU pipelines and per-frame buffers for drawing a [`Scene`].
+//!
+//! # Colour targets, sRGB and MSAA
+//! - **Pass an sRGB format.** The shaders compute in linear light; an `*Srgb` target encodes in
+//!   hardware and blends and resolves in linear light, which is correct. For a surface whose
+//!   format is not sRGB (WebGPU canvases prefer `Bgra8Unorm`/`Rgba8Unorm`; WebGL2 canvases offer
+//!   `Rgba8UnormSrgb`) configure it with `view_formats: vec![format.add_srgb_suffix()]`, create
+//!   the frame's view with `format: Some(format.add_srgb_suffix())` and give the renderer
+//!   `format.add_srgb_suffix()`. Pixels then match on every backend.
+//! - A non-sRGB target still looks right: the renderer notices and encodes in the fragment
+//!   shader instead. Blending and the MSAA resolve then happen on encoded values (translucent
+//!   objects and edges come out slightly darker than on an sRGB target).
+//! - **MSAA**: [`pick_sample_count`] returns 4 where the adapter supports 4× multisampling and
+//!   resolving for the colour format and for [`DEPTH_FORMAT`], else 1. With 4 the renderer draws
+//!   into its own multisampled colour texture and resolves into the caller's view; with 1 it
+//!   draws into the caller's view directly. WebGPU guarantees 4× for the formats above, WebGL2
+//!   supports it almost everywhere (SwiftShader included).
+//! - Depth: [`DEPTH_FORMAT`] (`Depth32Float`, available on every backend), cleared to 1 and
+//!   tested `Less` (meshes) / `LessEqual` (lines); the renderer owns the depth texture.
+
+use std::collections::HashMap;
+use std::mem::size_of;
+use std::ops::Range;
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat3, Mat4, Vec3};
+use wgpu::util::DeviceExt as _;
+
+use crate::error::RenderError;
+use crate::mesh::{self, MeshData};
+use crate::scene::{Color, Grid, MeshInstance, Scene, Shape, color_to_linear};
+use crate::shaders;
+
+/// Depth buffer format used by every pipeline.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// Sample count the renderer asks for when the adapter allows it.
+pub const PREFERRED_SAMPLE_COUNT: u32 = 4;
+
+/// A mesh unused for this many [`Renderer::prepare`] calls is dropped from the cache (only
+/// parametrised shapes, [`Shape::Capsule`]; the unit shapes stay).
+const MESH_CACHE_FRAMES: u64 = 120;
+
+/// Lines move this fraction of their distance toward the eye (see `lines.wgsl`).
+const LINE_LIFT: f32 = 0.0015;
+
+/// Ambient, diffuse, specular strength and exponent.
+const LIGHTING: [f32; 4] = [0.32, 0.68, 0.18, 48.0];
+
+/// The MSAA sample count to use for `format` on `adapter`: [`PREFERRED_SAMPLE_COUNT`] (4) if
+/// the adapter can multisample and resolve `format` and multisample [`DEPTH_FORMAT`] at 4×,
+/// else 1.
+pub fn pick_sample_count(adapter: &wgpu::Adapter, format: wgpu::TextureFormat) -> u32 {
+    let color = adapter.get_texture_format_features(format).flags;
+    let depth = adapter.get_texture_format_features(DEPTH_FORMAT).flags;
+    let n = PREFERRED_SAMPLE_COUNT;
+    if color.sample_count_supported(n)
+        && color.contains(wgpu::TextureFormatFeatureFlags::MULTISAMPLE_RESOLVE)
+        && depth.sample_count_supported(n)
+    {
+        n
+    } else {
+        1
+    }
+}
+
+/// Per-frame uniform block; mirrors `Frame` in `common.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+struct FrameUniform {
+    view_proj: [[f32; 4]; 4],
+    eye: [f32; 4],
+    light_dir: [f32; 4],
+    lighting: [f32; 4],
+    output: [f32; 4],
+}
+
+/// One mesh instance as the vertex shader reads it (locations 2–9 of `mesh.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+struct InstanceRaw {
+    model: [[f32; 4]; 4],
+    normal: [[f32; 4]; 3],
+    color: [f32; 4],
+}
+
+impl InstanceRaw {
+    fn new(transform: &Mat4, color: Color) -> Self {
+        let linear = Mat3::from_mat4(*transform);
+        // Normals transform with the inverse transpose; a singular matrix (a zero scale) has
+        // no meaningful normals, keep the linear part so that the shader normalises something.
+        let normal = if linear.determinant().abs() > f32::MIN_POSITIVE {
+            linear.inverse().transpose()
+        } else {
+            linear
+        };
+        Self {
+            model: transform.to_cols_array_2d(),
+            normal: [
+                normal.x_axis.extend(0.0).to_array(),
+                normal.y_axis.extend(0.0).to_array(),
+                normal.z_axis.extend(0.0).to_array(),
+            ],
+            color: color_to_linear(color),
+        }
+    }
+}
+
+/// One line vertex (`lines.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+struct LineVertex {
+    position: [f32; 3],
+    color: [f32; 4],
+}
+
+/// Cache key of a mesh: a [`Shape`] with its parameters as bit patterns (so it is `Eq + Ord`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+enum MeshKey {
+    Box,
+    Cylinder,
+    Sphere,
+    Capsule { radius: u32, half_length: u32 },
+}
+
+impl MeshKey {
+    fn new(shape: Shape) -> Self {
+        // Non-finite or negative sizes become 0; -0.0 becomes +0.0 (one key per value).
+        let clean = |x: f32| if x.is_finite() && x > 0.0 { x } else { 0.0 };
+        match shape {
+            Shape::Box => Self::Box,
+            Shape::Cylinder => Self::Cylinder,
+            Shape::Sphere => Self::Sphere,
+            Shape::Capsule {
+                radius,
+                half_length,
+            } => Self::Capsule {
+                radius: clean(radius).to_bits(),
+                half_length: clean(half_length).to_bits(),
+            },
+        }
+    }
+
+    fn shape(self) -> Shape {
+        match self {
+            Self::Box => Shape::Box,
+            Self::Cylinder => Shape::Cylinder,
+            Self::Sphere => Shape::Sphere,
+            Self::Capsule {
+                radius,
+                half_length,
+            } => Shape::Capsule {
+                radius: f32::from_bits(radius),
+                half_length: f32::from_bits(half_length),
+            },
+        }
+    }
+}
+
+/// A mesh on the GPU.
+#[derive(Debug)]
+struct GpuMesh {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+    /// The [`Renderer::frame`] that last drew it.
+    last_used: u64,
+}
+
+impl GpuMesh {
+    fn new(device: &wgpu::Device, key: MeshKey, frame: u64) -> Self {
+        let data = MeshData::for_shape(key.shape());
+        let label = format!("render::mesh {key:?}");
+        Self {
+            vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(&label),
+                contents: bytemuck::cast_slice(&data.vertices),
+                usage: wgpu::BufferUsages::VERTEX,
+            }),
+            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(&label),
+                contents: bytemuck::cast_slice(&data.indices),
+                usage: wgpu::BufferUsages::INDEX,
+            }),
+            index_count: data.indices.len() as u32,
+            last_used: frame,
+        }
+    }
+}
+
+/// A buffer that grows (to the next power of two) when a frame needs more room.
+#[derive(Debug)]
+struct DynamicBuffer {
+    label: &'static str,
+    usage: wgpu::BufferUsages,
+    buffer: wgpu::Buffer,
+}
+
+impl DynamicBuffer {
+    const MIN_SIZE: u64 = 1024;
+
+    fn new(device: &wgpu::Device, label: &'static str, usage: wgpu::BufferUsages) -> Self {
+        let usage = usage | wgpu::BufferUsages::COPY_DST;
+        Self {
+            label,
+            usage,
+            buffer: Self::create(device, label, usage, Self::MIN_SIZE),
+        }
+    }
+
+    fn create(
+        device: &wgpu::Device,
+        label: &'static str,
+        usage: wgpu::BufferUsages,
+        size: u64,
+    ) -> wgpu::Buffer {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size,
+            usage,
+            mapped_at_creation: false,
+        })
+    }
+
+    fn write(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, bytes: &[u8]) {
+        let needed = bytes.len() as u64;
+        if needed > self.buffer.size() {
+            let size = needed.next_power_of_two().max(Self::MIN_SIZE);
+            self.buffer = Self::create(device, self.label, self.usage, size);
+        }
+        if !bytes.is_empty() {
+            queue.write_buffer(&self.buffer, 0, bytes);
+        }
+    }
+}
+
+/// The renderer's own attachments, sized to the target.
+#[derive(Debug)]
+struct Targets {
+    size: (u32, u32),
+    depth: wgpu::TextureView,
+    /// Present when `sample_count > 1`.
+    msaa: Option<wgpu::TextureView>,
+}
+
+/// A run of instances drawn with one mesh.
+#[derive(Clone, Debug)]
+struct Draw {
+    mesh: MeshKey,
+    instances: Range<u32>,
+}
+
+/// Draws [`Scene`]s into a texture view (see the [crate docs](crate) for the frame loop).
+///
+/// Owns its pipelines, the mesh cache, the per-frame buffers and the depth (and, with MSAA, the
+/// multisampled colour) texture; borrows the device, queue, encoder and target view per call.
+#[derive(Debug)]
+pub struct Renderer {
+    target_format: wgpu::TextureFormat,
+    sample_count: u32,
+    mesh_opaque: wgpu::RenderPipeline,
+    mesh_translucent: wgpu::RenderPipeline,
+    lines: wgpu::RenderPipeline,
+    frame_buffer: wgpu::Buffer,
+    frame_bind_group: wgpu::BindGroup,
+    meshes: HashMap<MeshKey, GpuMesh>,
+    instance_buffer: DynamicBuffer,
+    line_buffer: DynamicBuffer,
+    /// Number of [`prepare`](Self::prepare) calls so far.
+    frame: u64,
+    // Filled by `prepare`, read by `render`.
+    targets: Option<Targets>,
+    opaque_draws: Vec<Draw>,
+    translucent_draws: Vec<Draw>,
+    line_vertex_count: u32,
+    clear_color: wgpu::Color,
+    // Scratch, kept for its capacity.
+    instance_scratch: Vec<InstanceRaw>,
+    line_scratch: Vec<LineVertex>,
+}
+
+impl Renderer {
+    /// Builds the pipelines for drawing into views of `target_format` (pass an sRGB format, see
+    /// the [module docs](self)) with `sample_count` samples per pixel (1, or
+    /// [`pick_sample_count`]'s answer).
+    ///
+    /// # Errors
+    /// [`RenderError::InvalidSampleCount`] unless `sample_count` is 1, 2, 4, 8 or 16 (the device
+    /// must also support it: use [`pick_sample_count`]);
+    /// [`RenderError::UnsupportedTargetFormat`] for depth, stencil and compressed formats.
+    pub fn new(
+        device: &wgpu::Device,
+        target_format: wgpu::TextureFormat,
+        sample_count: u32,
+    ) -> Result<Self, RenderError> {
+        if !(sample_count.is_power_of_two() && sample_count <= 16) {
+            return Err(RenderError::InvalidSampleCount(sample_count));
+        }
+        if !target_format.has_color_aspect() || target_format.is_compressed() {
+            return Err(RenderError::UnsupportedTargetFormat(target_format));
+        }
+
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("render::frame"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: wgpu::BufferSize::new(size_of::<FrameUniform>() as u64),
+                },
+                count: None,
+            }],
+        });
+        let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("render::frame"),
+            size: size_of::<FrameUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("render::frame"),
+            layout: &frame_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: frame_buffer.as_entire_binding(),
+            }],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("render"),
+            bind_group_layouts: &[Some(&frame_layout)],
+            immediate_size: 0,
+        });
+
+        let mesh_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("render::mesh.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(shaders::MESH.into()),
+        });
+        let lines_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("render::lines.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(shaders::LINES.into()),
+        });
+
+        let multisample = wgpu::MultisampleState {
+            count: sample_count,
+            mask: !0,
+            alpha_to_coverage_enabled: false,
+        };
+        let mesh_vertex_attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+        let instance_attributes = wgpu::vertex_attr_array![
+            2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4,
+            6 => Float32x4, 7 => Float32x4, 8 => Float32x4,
+            9 => Float32x4,
+        ];
+        let mesh_buffers = [
+            Some(wgpu::VertexBufferLayout {
+                array_stride: size_of::<mesh::Vertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &mesh_vertex_attributes,
+            }),
+            Some(wgpu::VertexBufferLayout {
+                array_stride: size_of::<InstanceRaw>() as u64,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &instance_attributes,
+            }),
+        ];
+        let mesh_pipeline = |label: &str, translucent: bool| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &mesh_module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &mesh_buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    cull_mode: Some(wgpu::Face::Back),
+                    ..wgpu::PrimitiveState::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    // Translucent surfaces test against the opaque depth but do not occlude
+                    // each other (they are sorted back to front instead).
+                    depth_write_enabled: Some(!translucent),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: wgpu::StencilState::default(),
+                    bias: wgpu::DepthBiasState::default(),
+                }),
+                multisample,
+                fragment: Some(wgpu::FragmentState {
+                    module: &mesh_module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: target_format,
+                        blend: Some(if translucent {
+                            wgpu::BlendState::ALPHA_BLENDING
+                        } else {
+                            wgpu::BlendState::REPLACE
+                        }),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let mesh_opaque = mesh_pipeline("render::mesh opaque", false);
+        let mesh_translucent = mesh_pipeline("render::mesh translucent", true);
+
+        let line_attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
+        let lines = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("render::lines"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &lines_module,
+                entry_point: Some("vs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: size_of::<LineVertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &line_attributes,
+                })],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::LineList,
+                ..wgpu::PrimitiveState::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                stencil: wgpu::StencilState::default(),
+                bias: wgpu::DepthBiasState::default(),
+            }),
+            multisample,
+            fragment: Some(wgpu::FragmentState {
+                module: &lines_module,
+                entry_point: Some("fs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: target_format,
+                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+
+        Ok(Self {
+            target_format,
+            sample_count,
+            mesh_opaque,
+            mesh_translucent,
+            lines,
+            frame_buffer,
+            frame_bind_group,
+            meshes: HashMap::new(),
+            instance_buffer: DynamicBuffer::new(
+                device,
+                "render::instances",
+                wgpu::BufferUsages::VERTEX,
+            ),
+            line_buffer: DynamicBuffer::new(device, "render::lines", wgpu::BufferUsages::VERTEX),
+            frame: 0,
+            targets: None,
+            opaque_draws: Vec::new(),
+            translucent_draws: Vec::new(),
+            line_vertex_count: 0,
+            clear_color: wgpu::Color::BLACK,
+            instance_scratch: Vec::new(),
+            line_scratch: Vec::new(),
+        })
+    }
+
+    /// The colour format the pipelines were built for.
+    pub fn target_format(&self) -> wgpu::TextureFormat {
+        self.target_format
+    }
+
+    /// Samples per pixel.
+    pub fn sample_count(&self) -> u32 {
+        self.sample_count
+    }
+
+    /// The target size given to the last [`prepare`](Self::prepare), `None` before the first.
+    pub fn target_size(&self) -> Option<(u32, u32)> {
+        self.targets.as_ref().map(|t| t.size)
+    }
+
+    /// Number of meshes in the cache (the unit shapes used so far plus recent capsules).
+    pub fn cached_mesh_count(&self) -> usize {
+        self.meshes.len()
+    }
+
+    /// Uploads `scene` for the next [`render`](Self::render) into a target of
+    /// `size = (width, height)` pixels: the frame uniform, the instance and line buffers, any
+    /// mesh not cached yet; (re)creates the depth and MSAA textures when the size changed.
+    /// Zero sizes are treated as 1.
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        size: (u32, u32),
+    ) {
+        self.frame += 1;
+        let size = (size.0.max(1), size.1.max(1));
+        if self.targets.as_ref().map(|t| t.size) != Some(size) {
+            self.targets = Some(self.create_targets(device, size));
+        }
+
+        let light = scene.light_direction.normalize_or_zero();
+        let light = if light == Vec3::ZERO {
+            Scene::DEFAULT_LIGHT_DIRECTION.normalize()
+        } else {
+            light
+        };
+        let encode_in_shader = !self.target_format.is_srgb();
+        let uniform = FrameUniform {
+            view_proj: scene.camera.view_proj().to_cols_array_2d(),
+            eye: scene.camera.eye.extend(1.0).to_array(),
+            light_dir: light.extend(0.0).to_array(),
+            lighting: LIGHTING,
+            output: [f32::from(u8::from(encode_in_shader)), LINE_LIFT, 0.0, 0.0],
+        };
+        queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));
+        self.clear_color = clear_color(scene.clear_color, encode_in_shader);
+
+        self.prepare_meshes(device, queue, scene);
+        self.prepare_lines(device, queue, scene);
+    }
+
+    fn create_targets(&self, device: &wgpu::Device, size: (u32, u32)) -> Targets {
+        let extent = wgpu::Extent3d {
+            width: size.0,
+            height: size.1,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label: &str, format: wgpu::TextureFormat| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: extent,
+                    mip_level_count: 1,
+                    sample_count: self.sample_count,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                    view_formats: &[],
+                })
+                .create_view(&wgpu::TextureViewDescriptor::default())
+        };
+        Targets {
+            size,
+            depth: texture("render::depth", DEPTH_FORMAT),
+            msaa: (self.sample_count > 1).then(|| texture("render::msaa", self.target_format)),
+        }
+    }
+
+    fn prepare_meshes(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene) {
+        let eye = scene.camera.eye;
+        let mut opaque: Vec<(MeshKey, &MeshInstance)> = Vec::new();
+        let mut translucent: Vec<(f32, MeshKey, &MeshInstance)> = Vec::new();
+        for m in &scene.meshes {
+            if m.color[3] <= 0.0 {
+                continue;
+            }
+            let key = MeshKey::new(m.shape);
+            if m.is_translucent() {
+                let distance = (m.transform.w_axis.truncate() - eye).length_squared();
+                translucent.push((distance, key, m));
+            } else {
+                opaque.push((key, m));
+            }
+        }
+        // Opaque: grouped by mesh (stable, so equal meshes keep scene order).
+        opaque.sort_by_key(|(key, _)| *key);
+        // Translucent: back to front.
+        translucent.sort_by(|a, b| b.0.total_cmp(&a.0));
+
+        self.instance_scratch.clear();
+        self.opaque_draws.clear();
+        self.translucent_draws.clear();
+        let frame = self.frame;
+        let mut push = |draws: &mut Vec<Draw>, key: MeshKey, instance: &MeshInstance| {
+            let index = self.instance_scratch.len() as u32;
+            self.instance_scratch
+                .push(InstanceRaw::new(&instance.transform, instance.color));
+            match draws.last_mut() {
+                Some(last) if last.mesh == key => last.instances.end = index + 1,
+                _ => draws.push(Draw {
+                    mesh: key,
+                    instances: index..index + 1,
+                }),
+            }
+            self.meshes
+                .entry(key)
+                .or_insert_with(|| GpuMesh::new(device, key, frame))
+                .last_used = frame;
+        };
+        for (key, m) in opaque {
+            push(&mut self.opaque_draws, key, m);
+        }
+        for (_, key, m) in translucent {
+            push(&mut self.translucent_draws, key, m);
+        }
+        self.meshes.retain(|key, mesh| {
+            !matches!(key, MeshKey::Capsule { .. }) || mesh.last_used + MESH_CACHE_FRAMES > frame
+        });
+        self.instance_buffer
+            .write(device, queue, bytemuck::cast_slice(&self.instance_scratch));
+    }
+
+    fn prepare_lines(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene) {
+        let out = &mut self.line_scratch;
+        out.clear();
+        let mut segment = |a: Vec3, b: Vec3, color: [f32; 4]| {
+            out.push(LineVertex {
+                position: a.to_array(),
+                color,
+            });
+            out.push(LineVertex {
+                position: b.to_array(),
+                color,
+            });
+        };
+        if let Some(grid) = &scene.grid {
+            grid_lines(grid, &mut segment);
+        }
+        let edges = mesh::unit_cube_edges();
+        for wire in &scene.wire_boxes {
+            let color = color_to_linear(wire.color);
+            for (a, b) in edges {
+                segment(
+                    wire.transform.transform_point3(a),
+                    wire.transform.transform_point3(b),
+                    color,
+                );
+            }
+        }
+        for line in &scene.lines {
+            segment(line.a, line.b, color_to_linear(line.color));
+        }
+        self.line_vertex_count = self.line_scratch.len() as u32;
+        self.line_buffer
+            .write(device, queue, bytemuck::cast_slice(&self.line_scratch));
+    }
+
+    /// Records the frame prepared by the last [`prepare`](Self::prepare) as one render pass
+    /// into `target`: clear, opaque meshes, lines (grid, wire boxes, segments), then translucent
+    /// meshes back to front. `target` must be a view of [`target_format`](Self::target_format)
+    /// with the size given to `prepare`, of a texture with `RENDER_ATTACHMENT` usage.
+    ///
+    /// # Errors
+    /// [`RenderError::NotPrepared`] before the first `prepare`;
+    /// [`RenderError::TargetSizeMismatch`] when `target`'s texture has another size.
+    pub fn render(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+    ) -> Result<(), RenderError> {
+        let targets = self.targets.as_ref().ok_or(RenderError::NotPrepared)?;
+        let texture = target.texture();
+        let actual = (texture.width(), texture.height());
+        if actual != targets.size {
+            return Err(RenderError::TargetSizeMismatch {
+                prepared: targets.size,
+                target: actual,
+            });
+        }
+        let ops = wgpu::Operations {
+            load: wgpu::LoadOp::Clear(self.clear_color),
+            store: wgpu::StoreOp::Store,
+        };
+        let color = match &targets.msaa {
+            Some(msaa) => wgpu::RenderPassColorAttachment {
+                view: msaa,
+                depth_slice: None,
+                resolve_target: Some(target),
+                // Only the resolved image is kept.
+                ops: wgpu::Operations {
+                    store: wgpu::StoreOp::Discard,
+                    ..ops
+                },
+            },
+            None => wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops,
+            },
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("render::scene"),
+            color_attachments: &[Some(color)],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &self.frame_bind_group, &[]);
+
+        self.draw_meshes(&mut pass, &self.mesh_opaque, &self.opaque_draws);
+        if self.line_vertex_count > 0 {
+            pass.set_pipeline(&self.lines);
+            pass.set_vertex_buffer(0, self.line_buffer.buffer.slice(..));
+            pass.draw(0..self.line_vertex_count, 0..1);
+        }
+        self.draw_meshes(&mut pass, &self.mesh_translucent, &self.translucent_draws);
+        Ok(())
+    }
+
+    fn draw_meshes(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        pipeline: &wgpu::RenderPipeline,
+        draws: &[Draw],
+    ) {
+        if draws.is_empty() {
+            return;
+        }
+        pass.set_pipeline(pipeline);
+        pass.set_vertex_buffer(1, self.instance_buffer.buffer.slice(..));
+        for draw in draws {
+            // `prepare` inserts every mesh it schedules; the cache only drops meshes it did not.
+            let Some(mesh) = self.meshes.get(&draw.mesh) else {
+                continue;
+            };
+            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.index_count, 0, draw.instances.clone());
+        }
+    }
+}
+
+/// The clear value for `color`: linear for an sRGB target (the hardware encodes it), encoded
+/// as given when the target stores encoded values.
+fn clear_color(color: Color, target_stores_encoded: bool) -> wgpu::Color {
+    let c = if target_stores_encoded {
+        color
+    } else {
+        color_to_linear(color)
+    };
+    wgpu::Color {
+        r: f64::from(c[0]),
+        g: f64::from(c[1]),
+        b: f64::from(c[2]),
+        a: f64::from(c[3]),
+    }
+}
+
+/// Calls `segment(a, b, linear_color)` for each line of `grid`.
+fn grid_lines(grid: &Grid, segment: &mut impl FnMut(Vec3, Vec3, [f32; 4])) {
+    let half = grid.half_size;
+    if !(half.is_finite() && half > 0.0 && grid.spacing.is_finite() && grid.spacing > 0.0) {
+        return;
+    }
+    // Lines at integer multiples of the spacing, thinned to at most MAX_LINES_PER_AXIS.
+    let mut spacing = grid.spacing;
+    let max_half_count = (Grid::MAX_LINES_PER_AXIS - 1) / 2;
+    while (half / spacing).floor() > max_half_count as f32 {
+        spacing *= 2.0;
+    }
+    let n = (half / spacing + 1e-4).floor() as i32;
+    let color = color_to_linear(grid.color);
+    for i in -n..=n {
+        let c = i as f32 * spacing;
+        segment(Vec3::new(c, -half, 0.0), Vec3::new(c, half, 0.0), color);
+        segment(Vec3::new(-half, c, 0.0), Vec3::new(half, c, 0.0), color);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::srgb_to_linear;
+
+    #[test]
+    fn gpu_layouts_match_the_shaders() {
+        assert_eq!(size_of::<FrameUniform>(), 64 + 4 * 16);
+        assert_eq!(size_of::<InstanceRaw>(), (16 + 12 + 4) * 4);
+        assert_eq!(size_of::<LineVertex>(), 7 * 4);
+        assert_eq!(size_of::<mesh::Vertex>(), 6 * 4);
+    }
+
+    #[test]
+    fn mesh_keys() {
+        let capsule = |radius, half_length| {
+            MeshKey::new(Shape::Capsule {
+                radius,
+                half_length,
+            })
+        };
+        assert_eq!(capsule(0.1, 0.2), capsule(0.1, 0.2));
+        assert_ne!(capsule(0.1, 0.2), capsule(0.1, 0.25));
+        assert_eq!(capsule(-0.0, f32::NAN), capsule(0.0, 0.0));
+        assert_eq!(
+            capsule(0.1, 0.2).shape(),
+            Shape::Capsule {
+                radius: 0.1,
+                half_length: 0.2
+            }
+        );
+        assert_eq!(MeshKey::new(Shape::Box).shape(), Shape::Box);
+    }
+
+    #[test]
+    fn normal_matrix_handles_scale() {
+        let t = Mat4::from_scale(Vec3::new(2.0, 1.0, 0.5));
+        let raw = InstanceRaw::new(&t, [1.0; 4]);
+        // A normal (1, 1, 0) / √2 on the unscaled shape: the inverse transpose keeps it
+        // perpendicular to the scaled surface.
+        let n = Mat3::from_cols_array_2d(&raw.normal.map(|c| [c[0], c[1], c[2]]));
+        let tangent = Mat3::from_mat4(t) * Vec3::new(1.0, -1.0, 0.0);
+        assert!((n * Vec3::new(1.0, 1.0, 0.0)).dot(tangent).abs() < 1e-6);
+    }
+
+    #[test]
+    fn grid_line_counts() {
+        let mut count = 0;
+        let grid = Grid {
+            half_size: 1.0,
+            spacing: 0.1,
+            color: [1.0; 4],
+        };
+        grid_lines(&grid, &mut |_, _, _| count += 1);
+        assert_eq!(count, 2 * 21);
+        let mut count = 0;
+        let fine = Grid {
+            spacing: 1e-6,
+            ..grid
+        };
+        grid_lines(&fine, &mut |_, _, _| count += 1);
+        assert!(count <= 2 * Grid::MAX_LINES_PER_AXIS as usize && count > 100);
+        let mut count = 0;
+        let broken = Grid {
+            spacing: 0.0,
+            ..grid
+        };
+        grid_lines(&broken, &mut |_, _, _| count += 1);
+        assert_eq!(count, 0);
+    }
+
+    #[test]
+    fn clear_colour_encoding() {
+        let c = clear_color([0.5, 0.0, 1.0, 1.0], false);
+        assert!((c.r - f64::from(srgb_to_linear(0.5))).abs() < 1e-6);
+        assert_eq!((c.g, c.b, c.a), (0.0, 1.0, 1.0));
+        assert_eq!(clear_color([0.5, 0.0, 1.0, 1.0], true).r, 0.5);
+    }
+}
