@@ -1,0 +1,370 @@
+//! Pretrained policy files: a JSON of everything inference needs and a burnpack of the actor's
+//! weights, as `train export` writes them to `pretrained/<robot>/<env>/<algo>/`.
+
+use burn::module::Module;
+use burn::store::ModuleRecord;
+use burn::tensor::{Bytes, Device, Tensor, TensorData};
+use gym::GoalObs;
+use rand::SeedableRng;
+use rand::rngs::Xoshiro256PlusPlus;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::{DeterministicActor, GaussianActor, ObservationLayout};
+
+/// The `format` field of a policy JSON this crate reads.
+pub const POLICY_FORMAT: &str = "reachlab-policy/1";
+
+/// Why a policy could not be loaded or run.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum PolicyError {
+    /// The metadata JSON does not parse or has unknown fields.
+    #[error("policy metadata is not valid: {message}")]
+    Meta {
+        /// What the parser said.
+        message: String,
+    },
+    /// The metadata is of another format version.
+    #[error("policy format `{found}` is not `{POLICY_FORMAT}`")]
+    Format {
+        /// The format found.
+        found: String,
+    },
+    /// The network description is unusable.
+    #[error("invalid network description: {reason}")]
+    Network {
+        /// What is wrong.
+        reason: String,
+    },
+    /// The weights do not fit the network described (wrong shapes, missing or extra tensors,
+    /// not a burnpack).
+    #[error("the weights do not fit the network: {reason}")]
+    Weights {
+        /// What burn reported.
+        reason: String,
+    },
+    /// An observation of the wrong shape.
+    #[error("observation does not fit the layout (goal {goal_dim}, observation {observation_dim})")]
+    Observation {
+        /// Expected goal length.
+        goal_dim: usize,
+        /// Expected observation length.
+        observation_dim: usize,
+    },
+    /// A file could not be read (native).
+    #[error("cannot read {path}: {message}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The reason.
+        message: String,
+    },
+    /// The network produced a non-finite action.
+    #[error("the network produced a non-finite action")]
+    NonFiniteAction,
+}
+
+/// The actor's architecture.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkConfig {
+    /// `deterministic` (TD3, DDPG: `tanh(MLP(x))`) or `gaussian` (SAC: `tanh(μ(x))` at inference).
+    pub kind: String,
+    /// Network inputs.
+    pub input_dim: usize,
+    /// Actions.
+    pub action_dim: usize,
+    /// Hidden widths.
+    pub hidden: Vec<usize>,
+}
+
+/// Everything inference needs, plus provenance (`pretrained/…/policy.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolicyMeta {
+    /// [`POLICY_FORMAT`].
+    pub format: String,
+    /// Algorithm that trained it (`td3`, `ddpg`, `sac`, with `_her` when HER was used).
+    pub algo: String,
+    /// The actor's architecture.
+    pub network: NetworkConfig,
+    /// How observations become the input.
+    pub observation_layout: ObservationLayout,
+    /// File name of the burnpack weights, beside the JSON.
+    pub weights: String,
+    /// The environment it was trained in (robot, env, preset, step factor…), as the trainer
+    /// wrote it.
+    pub env: serde_json::Value,
+    /// The training recipe (hyperparameters, steps, seed), as the trainer wrote it.
+    pub recipe: serde_json::Value,
+    /// Git commit of the code that trained it.
+    pub git_commit: String,
+    /// Evaluation figures, as the trainer wrote them.
+    pub evaluation: serde_json::Value,
+}
+
+/// A trained actor.
+#[derive(Debug, Clone)]
+pub enum ActorNet {
+    /// TD3 / DDPG.
+    Deterministic(DeterministicActor),
+    /// SAC.
+    Gaussian(GaussianActor),
+}
+
+impl ActorNet {
+    /// A freshly initialised actor of the given architecture (weights from `seed`).
+    ///
+    /// # Errors
+    /// [`PolicyError::Network`] for an unknown kind or zero sizes.
+    pub fn new(config: &NetworkConfig, device: &Device, seed: u64) -> Result<Self, PolicyError> {
+        if config.input_dim == 0 || config.action_dim == 0 || config.hidden.contains(&0) {
+            return Err(PolicyError::Network {
+                reason: format!("sizes must be positive: {config:?}"),
+            });
+        }
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        match config.kind.as_str() {
+            "deterministic" => Ok(Self::Deterministic(DeterministicActor::new(
+                config.input_dim,
+                config.action_dim,
+                &config.hidden,
+                device,
+                &mut rng,
+            ))),
+            "gaussian" => Ok(Self::Gaussian(GaussianActor::new(
+                config.input_dim,
+                config.action_dim,
+                &config.hidden,
+                device,
+                &mut rng,
+            ))),
+            other => Err(PolicyError::Network {
+                reason: format!("unknown actor kind `{other}` (deterministic or gaussian)"),
+            }),
+        }
+    }
+
+    /// The deterministic action for a batch of inputs.
+    pub fn act(&self, x: Tensor<2>) -> Tensor<2> {
+        match self {
+            Self::Deterministic(a) => a.forward(x),
+            Self::Gaussian(a) => a.forward(x),
+        }
+    }
+
+    /// The weights as burnpack bytes.
+    ///
+    /// # Errors
+    /// [`PolicyError::Weights`] if burn cannot serialise them.
+    pub fn to_bytes(&self) -> Result<Vec<u8>, PolicyError> {
+        let record = match self {
+            Self::Deterministic(a) => a.clone().into_record(),
+            Self::Gaussian(a) => a.clone().into_record(),
+        };
+        record
+            .into_bytes()
+            .map(|b| b.to_vec())
+            .map_err(|e| PolicyError::Weights { reason: e.to_string() })
+    }
+
+    /// Loads burnpack bytes into this architecture, checking every tensor's presence and shape.
+    ///
+    /// # Errors
+    /// [`PolicyError::Weights`] when they do not fit.
+    pub fn load_bytes(self, bytes: &[u8]) -> Result<Self, PolicyError> {
+        let weights = |reason: String| PolicyError::Weights { reason };
+        let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
+            .map_err(|e| weights(e.to_string()))?;
+        Ok(match self {
+            Self::Deterministic(a) => Self::Deterministic(a.try_load_record(record).map_err(|e| weights(e.to_string()))?),
+            Self::Gaussian(a) => Self::Gaussian(a.try_load_record(record).map_err(|e| weights(e.to_string()))?),
+        })
+    }
+}
+
+/// A trained policy ready to act.
+#[derive(Debug, Clone)]
+pub struct Policy {
+    meta: PolicyMeta,
+    actor: ActorNet,
+    device: Device,
+}
+
+impl Policy {
+    /// Builds a policy from its metadata JSON and weights.
+    ///
+    /// # Errors
+    /// A [`PolicyError`] naming what does not fit.
+    pub fn from_parts(meta_json: &str, weights: &[u8], device: &Device) -> Result<Self, PolicyError> {
+        let meta: PolicyMeta = serde_json::from_str(meta_json).map_err(|e| PolicyError::Meta {
+            message: e.to_string(),
+        })?;
+        if meta.format != POLICY_FORMAT {
+            return Err(PolicyError::Format { found: meta.format });
+        }
+        if meta.network.input_dim != meta.observation_layout.input_dim() {
+            return Err(PolicyError::Network {
+                reason: format!(
+                    "input_dim {} but the observation layout gives {}",
+                    meta.network.input_dim,
+                    meta.observation_layout.input_dim()
+                ),
+            });
+        }
+        let actor = ActorNet::new(&meta.network, device, 0)?.load_bytes(weights)?;
+        Ok(Self {
+            meta,
+            actor,
+            device: device.clone(),
+        })
+    }
+
+    /// Loads `dir/policy.json` and the weights it names (native).
+    ///
+    /// # Errors
+    /// [`PolicyError::Io`] or as [`Policy::from_parts`].
+    #[cfg(not(target_family = "wasm"))]
+    pub fn load_dir(dir: impl AsRef<std::path::Path>, device: &Device) -> Result<Self, PolicyError> {
+        let dir = dir.as_ref();
+        let read = |name: &str| {
+            let path = dir.join(name);
+            std::fs::read(&path).map_err(|e| PolicyError::Io {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })
+        };
+        let meta_bytes = read("policy.json")?;
+        let meta_json = String::from_utf8_lossy(&meta_bytes).into_owned();
+        let meta: PolicyMeta = serde_json::from_str(&meta_json).map_err(|e| PolicyError::Meta {
+            message: e.to_string(),
+        })?;
+        let weights = read(&meta.weights)?;
+        Self::from_parts(&meta_json, &weights, device)
+    }
+
+    /// The metadata.
+    pub fn meta(&self) -> &PolicyMeta {
+        &self.meta
+    }
+
+    /// The network.
+    pub fn actor(&self) -> &ActorNet {
+        &self.actor
+    }
+
+    /// The deterministic action for one goal observation, in `[-1, 1]`.
+    ///
+    /// # Errors
+    /// [`PolicyError::Observation`] for a wrong shape, [`PolicyError::NonFiniteAction`].
+    pub fn act(&self, obs: &GoalObs) -> Result<Vec<f32>, PolicyError> {
+        let layout = &self.meta.observation_layout;
+        if !layout.fits(obs) {
+            return Err(PolicyError::Observation {
+                goal_dim: layout.goal_dim,
+                observation_dim: layout.observation_dim,
+            });
+        }
+        let mut input = Vec::with_capacity(layout.input_dim());
+        layout.write(obs, &mut input);
+        let x = Tensor::<2>::from_data(TensorData::new(input, [1, layout.input_dim()]), &self.device);
+        let action: Vec<f32> = self
+            .actor
+            .act(x)
+            .into_data()
+            .try_to_vec::<f32>()
+            .map_err(|_| PolicyError::NonFiniteAction)?;
+        if action.iter().all(|v| v.is_finite()) {
+            Ok(action)
+        } else {
+            Err(PolicyError::NonFiniteAction)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wasm_bindgen_test::wasm_bindgen_test;
+
+    fn meta(kind: &str, hidden: Vec<usize>) -> PolicyMeta {
+        PolicyMeta {
+            format: POLICY_FORMAT.into(),
+            algo: "td3".into(),
+            network: NetworkConfig {
+                kind: kind.into(),
+                input_dim: 12,
+                action_dim: 3,
+                hidden,
+            },
+            observation_layout: ObservationLayout::reach(),
+            weights: "actor.bpk".into(),
+            env: serde_json::json!({}),
+            recipe: serde_json::json!({}),
+            git_commit: "test".into(),
+            evaluation: serde_json::json!({}),
+        }
+    }
+
+    fn obs() -> GoalObs {
+        GoalObs {
+            observation: vec![0.3, 0.0, 0.2, 0.0, 0.0, 0.0],
+            achieved_goal: vec![0.3, 0.0, 0.2],
+            desired_goal: vec![0.35, 0.05, 0.1],
+        }
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn save_then_load_gives_identical_actions() {
+        let device = Device::flex();
+        for kind in ["deterministic", "gaussian"] {
+            let m = meta(kind, vec![32, 32]);
+            let actor = ActorNet::new(&m.network, &device, 7).unwrap();
+            let bytes = actor.to_bytes().unwrap();
+            let json = serde_json::to_string(&m).unwrap();
+            let policy = Policy::from_parts(&json, &bytes, &device).unwrap();
+            let x = Tensor::<2>::from_data(TensorData::new(obs().flatten(), [1, 12]), &device);
+            let direct: Vec<f32> = actor.act(x).into_data().try_to_vec::<f32>().unwrap();
+            let loaded = policy.act(&obs()).unwrap();
+            assert_eq!(direct, loaded, "{kind}");
+            assert!(loaded.iter().all(|a| (-1.0..=1.0).contains(a)));
+        }
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn weights_that_do_not_fit_are_refused() {
+        let device = Device::flex();
+        let small = ActorNet::new(&meta("deterministic", vec![16]).network, &device, 1).unwrap();
+        let bytes = small.to_bytes().unwrap();
+        let json = serde_json::to_string(&meta("deterministic", vec![32, 32])).unwrap();
+        assert!(matches!(Policy::from_parts(&json, &bytes, &device), Err(PolicyError::Weights { .. })));
+        let json16 = serde_json::to_string(&meta("deterministic", vec![16])).unwrap();
+        assert!(matches!(Policy::from_parts(&json16, b"not a burnpack", &device), Err(PolicyError::Weights { .. })));
+        // The other kind's weights do not fit either.
+        let json_g = serde_json::to_string(&meta("gaussian", vec![16])).unwrap();
+        assert!(matches!(Policy::from_parts(&json_g, &bytes, &device), Err(PolicyError::Weights { .. })));
+        let bad = json16.replace("reachlab-policy/1", "reachlab-policy/9");
+        assert!(matches!(Policy::from_parts(&bad, &bytes, &device), Err(PolicyError::Format { .. })));
+        let unknown = json16.replacen("{", "{\"surprise\": 1, ", 1);
+        assert!(matches!(Policy::from_parts(&unknown, &bytes, &device), Err(PolicyError::Meta { .. })));
+        let policy = Policy::from_parts(&json16, &bytes, &device).unwrap();
+        let mut wrong = obs();
+        wrong.observation.pop();
+        assert!(matches!(policy.act(&wrong), Err(PolicyError::Observation { .. })));
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn the_same_seed_gives_the_same_network() {
+        let device = Device::flex();
+        let m = meta("deterministic", vec![8]);
+        // (The burnpack bytes also hold random parameter ids; compare what the networks compute.)
+        let act = |seed: u64| -> Vec<f32> {
+            let x = Tensor::<2>::from_data(TensorData::new(obs().flatten(), [1, 12]), &device);
+            let net = ActorNet::new(&m.network, &device, seed).unwrap();
+            net.act(x).into_data().try_to_vec::<f32>().unwrap()
+        };
+        assert!(act(3) == act(3), "same seed, different networks");
+        assert!(act(3) != act(4), "different seeds, same network");
+    }
+}

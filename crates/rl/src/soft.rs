@@ -1,0 +1,55 @@
+//! Polyak averaging of target networks: `θ' ← (1 − τ) θ' + τ θ`, parameter by parameter, with
+//! the online parameters detached so the targets never enter an autodiff graph.
+
+use burn::module::Param;
+use burn::nn::Linear;
+use burn::tensor::Tensor;
+use policy::{Critic, DeterministicActor, Mlp};
+
+fn mix<const D: usize>(target: Param<Tensor<D>>, online: &Param<Tensor<D>>, tau: f32) -> Param<Tensor<D>> {
+    // On the inner (non-autodiff) tensors, re-wrapped as fresh leaves: computed on the autodiff
+    // tensors, each update would hang a node on the last one and the chain would grow with every
+    // step (measured: a TD3 update went from 0.4 ms to over a second in 800 steps).
+    let online = online.val().inner();
+    target.map(|t| Tensor::from_inner(t.inner().mul_scalar(1.0 - tau) + online.mul_scalar(tau)))
+}
+
+/// Polyak update of one linear layer.
+pub fn linear(target: Linear, online: &Linear, tau: f32) -> Linear {
+    let bias = match (target.bias, &online.bias) {
+        (Some(t), Some(o)) => Some(mix(t, o, tau)),
+        (t, _) => t,
+    };
+    Linear {
+        weight: mix(target.weight, &online.weight, tau),
+        bias,
+    }
+}
+
+/// Polyak update of an MLP.
+pub fn mlp(target: Mlp, online: &Mlp, tau: f32) -> Mlp {
+    Mlp {
+        layers: target
+            .layers
+            .into_iter()
+            .zip(&online.layers)
+            .map(|(t, o)| linear(t, o, tau))
+            .collect(),
+    }
+}
+
+/// Polyak update of a set of critics.
+pub fn critics(targets: Vec<Critic>, online: &[Critic], tau: f32) -> Vec<Critic> {
+    targets
+        .into_iter()
+        .zip(online)
+        .map(|(t, o)| Critic { net: mlp(t.net, &o.net, tau) })
+        .collect()
+}
+
+/// Polyak update of a deterministic actor.
+pub fn actor(target: DeterministicActor, online: &DeterministicActor, tau: f32) -> DeterministicActor {
+    DeterministicActor {
+        net: mlp(target.net, &online.net, tau),
+    }
+}
