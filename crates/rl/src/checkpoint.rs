@@ -132,7 +132,7 @@ impl<E: GoalEnv> Trainer<E> {
         if meta.format != CHECKPOINT_FORMAT {
             return Err(err(format!("format `{}` is not `{CHECKPOINT_FORMAT}`", meta.format)));
         }
-        if meta.config != self.config || meta.seed != self.seed {
+        if !meta.config.same_learning(&self.config) || meta.seed != self.seed {
             return Err(err("the checkpoint belongs to a run with another configuration or seed"));
         }
         let buffer = ReplayBuffer::from_bytes(checkpoint.get("buffer.bin")?)?;

@@ -419,6 +419,14 @@ impl AlgoConfig {
         Ok(())
     }
 
+    /// Whether `other` learns the same way: equal in everything but `total_timesteps` (a run
+    /// may be resumed to train longer).
+    pub fn same_learning(&self, other: &AlgoConfig) -> bool {
+        let mut a = self.clone();
+        a.total_timesteps = other.total_timesteps;
+        a == *other
+    }
+
     /// A TOML rendering of the resolved configuration (for a run directory).
     ///
     /// # Errors

@@ -72,7 +72,8 @@ impl Sac {
         Self {
             actor_inference: actor.valid(),
             actor,
-            critics_target: critics.clone().no_grad(),
+            // Targets on the inner device (see `soft`).
+            critics_target: critics.valid(),
             critics,
             log_ent_coef,
             actor_optimizer: adam.init(),
@@ -125,12 +126,13 @@ impl Sac {
     /// [`RlError::NonFiniteLoss`] before any parameter changes, when a loss is NaN or infinite.
     pub fn update(&mut self, batch: &Batch, rng: &mut impl Rng) -> Result<Losses, RlError> {
         let c = &self.config;
-        let (n, device) = (batch.size, &self.device);
+        let (n, device, inner) = (batch.size, &self.device, &self.inference_device);
         let obs = matrix(&batch.obs, n, self.obs_dim, device);
         let actions = matrix(&batch.actions, n, self.action_dim, device);
-        let rewards = matrix(&batch.rewards, n, 1, device);
-        let next_obs = matrix(&batch.next_obs, n, self.obs_dim, device);
-        let not_done = matrix(&batch.not_done, n, 1, device);
+        // The TD target is computed without autodiff, on the inner device.
+        let rewards = matrix(&batch.rewards, n, 1, inner);
+        let next_obs = matrix(&batch.next_obs, n, self.obs_dim, inner);
+        let not_done = matrix(&batch.not_done, n, 1, inner);
 
         // π(s) with the reparameterisation trick.
         let eps = standard_normal(n, self.action_dim, rng, device);
@@ -153,10 +155,10 @@ impl Sac {
             }
         };
 
-        // Target: r + γ (1 − terminated) (min_i Q'_i(s', a') − α log π(a'|s')), a' ~ π(s').
-        let next_eps = standard_normal(n, self.action_dim, rng, device);
-        let (next_actions, next_log_prob) = self.actor.sample(next_obs.clone(), next_eps);
-        let (next_actions, next_log_prob) = (next_actions.detach(), next_log_prob.detach());
+        // Target: r + γ (1 − terminated) (min_i Q'_i(s', a') − α log π(a'|s')), a' ~ π(s'), with
+        // the current actor (its no-autodiff copy).
+        let next_eps = standard_normal(n, self.action_dim, rng, inner);
+        let (next_actions, next_log_prob) = self.actor_inference.sample(next_obs.clone(), next_eps);
         let next_q = self
             .critics_target
             .iter()
@@ -164,7 +166,7 @@ impl Sac {
             .reduce(|a, b| a.min_pair(b))
             .ok_or(RlError::NoCritic)?
             - next_log_prob.mul_scalar(alpha);
-        let target_q = (rewards + not_done * next_q.mul_scalar(c.gamma)).detach();
+        let target_q = Tensor::from_inner(rewards + not_done * next_q.mul_scalar(c.gamma));
 
         // Critics: ½ Σ_i MSE(Q_i(s, a), target).
         let critic_loss = self
@@ -242,7 +244,7 @@ impl Sac {
         self.actor_inference = actor.valid();
         self.actor = actor;
         self.critics = critics;
-        self.critics_target = critics_target.no_grad();
+        self.critics_target = critics_target;
         self.log_ent_coef = log_ent_coef;
         self.actor_optimizer = optimizers.0;
         self.critic_optimizer = optimizers.1;

@@ -1,5 +1,8 @@
-//! Polyak averaging of target networks: `θ' ← (1 − τ) θ' + τ θ`, parameter by parameter, with
-//! the online parameters detached so the targets never enter an autodiff graph.
+//! Polyak averaging of target networks: `θ' ← (1 − τ) θ' + τ θ`, parameter by parameter.
+//!
+//! Target networks live on the inner (non-autodiff) device: they are only ever evaluated under
+//! "no grad", so keeping them off the autodiff backend saves its bookkeeping on every forward
+//! pass, and averaging reads the online parameters' inner tensors (no graph is ever built).
 
 use burn::module::Param;
 use burn::nn::Linear;
@@ -7,11 +10,11 @@ use burn::tensor::Tensor;
 use policy::{Critic, DeterministicActor, Mlp};
 
 fn mix<const D: usize>(target: Param<Tensor<D>>, online: &Param<Tensor<D>>, tau: f32) -> Param<Tensor<D>> {
-    // On the inner (non-autodiff) tensors, re-wrapped as fresh leaves: computed on the autodiff
-    // tensors, each update would hang a node on the last one and the chain would grow with every
-    // step (measured: a TD3 update went from 0.4 ms to over a second in 800 steps).
+    // The online tensor's inner value: computed on autodiff tensors, each update would hang a
+    // node on the last one and the chain would grow with every step (measured: a TD3 update went
+    // from 0.4 ms to over a second within 800 updates).
     let online = online.val().inner();
-    target.map(|t| Tensor::from_inner(t.inner().mul_scalar(1.0 - tau) + online.mul_scalar(tau)))
+    target.map(|t| t.mul_scalar(1.0 - tau) + online.mul_scalar(tau))
 }
 
 /// Polyak update of one linear layer.

@@ -3,7 +3,7 @@
 
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
-use burn::tensor::Device;
+use burn::tensor::{Device, Tensor};
 use policy::{Critic, CriticConfig, DeterministicActor};
 use rand::Rng;
 
@@ -56,8 +56,9 @@ impl Td3 {
             .collect();
         let adam = AdamConfig::new().with_epsilon(config.adam_epsilon);
         Self {
-            actor_target: actor.clone().no_grad(),
-            critics_target: critics.clone().no_grad(),
+            // Targets on the inner device (see `soft`).
+            actor_target: actor.valid(),
+            critics_target: critics.valid(),
             actor_inference: actor.valid(),
             actor,
             critics,
@@ -87,20 +88,21 @@ impl Td3 {
     /// [`RlError::NonFiniteLoss`] before any parameter changes, when a loss is NaN or infinite.
     pub fn update(&mut self, batch: &Batch, rng: &mut impl Rng) -> Result<Losses, RlError> {
         let c = &self.config;
-        let (n, device) = (batch.size, &self.device);
+        let (n, device, inner) = (batch.size, &self.device, &self.inference_device);
         let obs = matrix(&batch.obs, n, self.obs_dim, device);
         let actions = matrix(&batch.actions, n, self.action_dim, device);
-        let rewards = matrix(&batch.rewards, n, 1, device);
-        let next_obs = matrix(&batch.next_obs, n, self.obs_dim, device);
+        // The TD target is computed without autodiff, on the inner device.
+        let rewards = matrix(&batch.rewards, n, 1, inner);
+        let next_obs = matrix(&batch.next_obs, n, self.obs_dim, inner);
         // Bootstrap on `terminated` only: a truncated step (time limit, refused move) still has
         // a future, so its not_done is 1.
-        let not_done = matrix(&batch.not_done, n, 1, device);
+        let not_done = matrix(&batch.not_done, n, 1, inner);
 
         // Target: r + γ (1 − terminated) min_i Q'_i(s', clip(π'(s') + clip(ε, −c, c), −1, 1)).
         let next_actions = {
             let a = self.actor_target.forward(next_obs.clone());
             let a = if c.target_policy_noise > 0.0 {
-                let noise = standard_normal(n, self.action_dim, rng, device)
+                let noise = standard_normal(n, self.action_dim, rng, inner)
                     .mul_scalar(c.target_policy_noise)
                     .clamp(-c.target_noise_clip, c.target_noise_clip);
                 a + noise
@@ -115,7 +117,7 @@ impl Td3 {
             .map(|q| q.forward(next_obs.clone(), next_actions.clone()))
             .reduce(|a, b| a.min_pair(b))
             .ok_or(RlError::NoCritic)?;
-        let target_q = (rewards + not_done * next_q.mul_scalar(c.gamma)).detach();
+        let target_q = Tensor::from_inner(rewards + not_done * next_q.mul_scalar(c.gamma));
 
         // Critics: Σ_i MSE(Q_i(s, a), target).
         let critic_loss = self
@@ -192,9 +194,9 @@ impl Td3 {
         let (actor, actor_target, critics, critics_target) = nets;
         self.actor_inference = actor.valid();
         self.actor = actor;
-        self.actor_target = actor_target.no_grad();
+        self.actor_target = actor_target;
         self.critics = critics;
-        self.critics_target = critics_target.no_grad();
+        self.critics_target = critics_target;
         self.actor_optimizer = optimizers.0;
         self.critic_optimizer = optimizers.1;
         self.n_updates = n_updates;

@@ -1,0 +1,267 @@
+//! `train`: reachlab's trainer.
+//!
+//! ```text
+//! cargo run -p train --release -- --robot ur3 --env e1 --algo td3 [--her] [--preset paper-code]
+//!     [--seed 0] [--config run.toml] [--set key=value]... [--run-dir DIR] [--resume] [--force]
+//! cargo run -p train --release -- eval <run or policy dir> [--episodes 100] [--seed 1000] [--json]
+//! cargo run -p train --release -- eval --log progress.csv --env e1 [--json]
+//! cargo run -p train --release -- export <run dir> [--out pretrained/<robot>/<env>/<algo>]
+//! cargo run -p train --release -- plot <run dir> [--out curve.svg]
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Parser, Subcommand};
+use train::metrics;
+use train::run::{TrainOptions, default_dir, train};
+use train::settings::RunSettings;
+
+#[derive(Parser)]
+#[command(name = "train", version, about = "Train, evaluate and export reachlab policies")]
+#[command(args_conflicts_with_subcommands = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    train: TrainArgs,
+}
+
+#[derive(Args, Default)]
+struct TrainArgs {
+    /// Robot id: ur3, abb_irb_120, abb_irb_120_linear_axis, abb_irb_14000_left,
+    /// abb_irb_14000_right, epson_ls3_b401s.
+    #[arg(long)]
+    robot: Option<String>,
+    /// e1 (no obstacle) or e2 (obstacle).
+    #[arg(long)]
+    env: Option<String>,
+    /// td3, ddpg or sac.
+    #[arg(long)]
+    algo: Option<String>,
+    /// Use Hindsight Experience Replay.
+    #[arg(long)]
+    her: bool,
+    /// paper-code (what the paper's code ran; default) or paper-table-a1.
+    #[arg(long)]
+    preset: Option<String>,
+    /// Seed of the whole run.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Shorthand for `--set total_timesteps=N`.
+    #[arg(long)]
+    total_timesteps: Option<u64>,
+    /// A run-settings TOML file (robot, env, algo, her, preset, seed, [env_options], [overrides]);
+    /// flags override it.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Hyperparameter override `key=value` (SB3 names), repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Run directory (default runs/<robot>__<env>__<algo>__<seed>).
+    #[arg(long)]
+    run_dir: Option<PathBuf>,
+    /// Continue the run in the run directory from its latest checkpoint.
+    #[arg(long)]
+    resume: bool,
+    /// Overwrite an existing run, or resume although the settings changed.
+    #[arg(long)]
+    force: bool,
+    /// Steps between checkpoints.
+    #[arg(long, default_value_t = 10_000)]
+    checkpoint_every: u64,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The paper's metrics: Tables 1–4 from a training log, Tables 5–6 over seeded random targets.
+    Eval {
+        /// A run directory or a policy directory (pretrained/<robot>/<env>/<algo>).
+        dir: Option<PathBuf>,
+        /// A training log to evaluate instead (reachlab's progress.csv or the paper's curves).
+        #[arg(long)]
+        log: Option<PathBuf>,
+        /// The environment of --log (its success threshold: 0.98 in e1, 0.80 in e2).
+        #[arg(long)]
+        env: Option<String>,
+        /// Random-target episodes.
+        #[arg(long, default_value_t = 100)]
+        episodes: usize,
+        /// Seed of the first target.
+        #[arg(long, default_value_t = 1000)]
+        seed: u64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write a run's actor with its provenance to pretrained/<robot>/<env>/<algo>/.
+    Export {
+        /// The run directory.
+        run_dir: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Random-target episodes for the evaluation figures.
+        #[arg(long, default_value_t = 100)]
+        episodes: usize,
+        /// Seed of the first target.
+        #[arg(long, default_value_t = 1000)]
+        seed: u64,
+    },
+    /// Success-rate curve of a run as SVG (the paper's curve overlaid when available).
+    Plot {
+        /// The run directory.
+        run_dir: PathBuf,
+        /// Output file (default <run dir>/success_rate.svg).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn settings_from(args: &TrainArgs) -> Result<RunSettings> {
+    let mut s = match &args.config {
+        Some(path) => RunSettings::from_toml(
+            &std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?,
+        )
+        .with_context(|| format!("in {}", path.display()))?,
+        None => {
+            let (Some(robot), Some(env), Some(algo)) = (&args.robot, &args.env, &args.algo) else {
+                bail!("give --robot, --env and --algo (or --config FILE); see --help");
+            };
+            RunSettings::new(robot, env, algo)
+        }
+    };
+    if let Some(v) = &args.robot {
+        s.robot.clone_from(v);
+    }
+    if let Some(v) = &args.env {
+        s.env.clone_from(v);
+    }
+    if let Some(v) = &args.algo {
+        s.algo.clone_from(v);
+    }
+    s.her |= args.her;
+    if let Some(v) = &args.preset {
+        s.preset.clone_from(v);
+    }
+    if let Some(v) = args.seed {
+        s.seed = v;
+    }
+    if let Some(v) = args.total_timesteps {
+        s.overrides.insert("total_timesteps".into(), toml::Value::Integer(i64::try_from(v)?));
+    }
+    for kv in &args.set {
+        let (key, value) = kv.split_once('=').with_context(|| format!("--set {kv}: expected key=value"))?;
+        let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value}"))
+            .ok()
+            .and_then(|t| t.get("v").cloned())
+            .unwrap_or_else(|| toml::Value::String(value.to_owned()));
+        s.overrides.insert(key.trim().to_owned(), value);
+    }
+    if robots::builtin_files(&s.robot).is_none() {
+        bail!("unknown robot `{}` (known: {})", s.robot, robots::BUILTIN.join(", "));
+    }
+    // Validate everything before touching the disk.
+    s.algo_config()?;
+    s.reach_config()?;
+    Ok(s)
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        None => {
+            let settings = settings_from(&cli.train)?;
+            let dir = cli
+                .train
+                .run_dir
+                .clone()
+                .unwrap_or_else(|| default_dir(&repo_root().join("runs"), &settings));
+            let summary = train(
+                &settings,
+                &dir,
+                &TrainOptions {
+                    resume: cli.train.resume,
+                    force: cli.train.force,
+                    checkpoint_every: cli.train.checkpoint_every.max(1),
+                    quiet: cli.train.quiet,
+                },
+            )?;
+            println!("{}", serde_json::to_string_pretty(&summary)?);
+            println!("run directory: {}", dir.display());
+        }
+        Some(Command::Eval {
+            dir,
+            log,
+            env,
+            episodes,
+            seed,
+            json,
+        }) => {
+            let mut out = serde_json::Map::new();
+            let log_path = log.clone().or_else(|| dir.as_ref().map(|d| d.join("progress.csv")).filter(|p| p.is_file()));
+            if let Some(path) = log_path {
+                let env = match (&env, &dir) {
+                    (Some(e), _) => e.clone(),
+                    (None, Some(d)) if d.join("run.toml").is_file() => {
+                        let record: train::run::RunRecord = toml::from_str(&std::fs::read_to_string(d.join("run.toml"))?)?;
+                        record.settings.env
+                    }
+                    _ => bail!("--env e1|e2 is needed to evaluate {}", path.display()),
+                };
+                let m = metrics::log_metrics(&metrics::read_log(&path)?, metrics::threshold(&env));
+                out.insert("percentage_successful_targets".into(), m.percentage_successful_targets.into());
+                out.insert("training_log".into(), serde_json::to_value(&m)?);
+            }
+            if let Some(d) = &dir
+                && train::evaluate::policy_dir(d).is_some()
+            {
+                let (policy, mut env, _) = train::evaluate::load(d)?;
+                let (m, _) = train::evaluate::evaluate(&policy, &mut env, episodes, seed)?;
+                out.insert("success_rate".into(), m.success_rate.into());
+                out.insert("mean_reward".into(), m.mean_reward.into());
+                out.insert("mean_episode_length".into(), m.mean_episode_length.into());
+                out.insert("mean_abs_position_error".into(), m.mean_abs_position_error.into());
+                out.insert("episodes".into(), m.episodes.into());
+            }
+            if out.is_empty() {
+                bail!("nothing to evaluate: give a run or policy directory, or --log");
+            }
+            if json {
+                println!("{}", serde_json::to_string_pretty(&out)?);
+            } else {
+                for (k, v) in &out {
+                    println!("{k}: {v}");
+                }
+            }
+        }
+        Some(Command::Export {
+            run_dir,
+            out,
+            episodes,
+            seed,
+        }) => {
+            let record: train::run::RunRecord =
+                toml::from_str(&std::fs::read_to_string(run_dir.join("run.toml")).context("reading run.toml")?)?;
+            let s = &record.settings;
+            let out = out.unwrap_or_else(|| repo_root().join("pretrained").join(&s.robot).join(&s.env).join(s.algo_name()));
+            let (figures, log) = train::export(&run_dir, &out, episodes, seed)?;
+            println!("exported to {}", out.display());
+            println!("{}", serde_json::to_string_pretty(&serde_json::json!({"random_targets": figures, "training_log": log}))?);
+        }
+        Some(Command::Plot { run_dir, out }) => {
+            let svg = train::plot_run(&run_dir)?;
+            let out = out.unwrap_or_else(|| run_dir.join("success_rate.svg"));
+            train::run::write_atomic(&out, svg.as_bytes())?;
+            println!("wrote {}", out.display());
+        }
+    }
+    Ok(())
+}
