@@ -3,6 +3,7 @@
 mod robots;
 mod test;
 mod tools;
+mod web;
 
 use std::path::{Path, PathBuf};
 
@@ -12,8 +13,19 @@ const HELP: &str = "\
 cargo xtask <command>
 
   test [--no-install]
-                  run every test (native, wasm in Node); installs missing tools first
-  setup           install what the tests need (wasm32 target, wasm-bindgen-cli, ...)
+                  run every test (native, wasm in Node, wasm in headless Chromium, the
+                  playground end to end on WebGL2 and WebGPU); installs missing tools first
+  setup           install what the tests need (wasm32 target, wasm-bindgen-cli, wasm-pack,
+                  Chromium, lavapipe, npm packages)
+  serve [--port N] [--no-install]
+                  build the playground and serve it on http://127.0.0.1:8080
+  build-web [--no-install]
+                  build the playground site into web/dist and print its weight
+  e2e [--no-install] [--update-screenshot]
+                  run the end-to-end suite on the built site (WebGL2, then WebGPU);
+                  --update-screenshot writes docs/screenshot.png from the WebGL2 run
+  bench-web [--no-install]
+                  build the site and print its budgets: weight, first frame, frame times
   robots [--from FILE] [--out DIR]
                   write robots/<id>/{<id>.urdf, reach.toml} from the paper's robot numbers
                   (default: ../shared/reference/robots.json beside the repository)
@@ -26,6 +38,10 @@ fn root() -> PathBuf {
         .parent()
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("."))
+}
+
+fn has_flag(args: &[String], flag: &str) -> bool {
+    args.iter().skip(1).any(|a| a == flag)
 }
 
 fn main() -> Result<()> {
@@ -49,6 +65,28 @@ fn main() -> Result<()> {
             robots::generate(&from, &out)
         }
         "test" => test::run(&root(), &args[1..]),
+        "serve" => {
+            let mut port = web::DEFAULT_PORT;
+            let mut rest = args[1..].iter();
+            while let Some(flag) = rest.next() {
+                match flag.as_str() {
+                    "--port" => match rest.next().map(|v| v.parse()) {
+                        Some(Ok(v)) => port = v,
+                        _ => bail!("--port needs a port number\n\n{HELP}"),
+                    },
+                    "--no-install" => {}
+                    _ => bail!("unknown flag {flag}\n\n{HELP}"),
+                }
+            }
+            web::serve(&root(), port, !has_flag(&args, "--no-install"))
+        }
+        "build-web" => web::build(&root(), !has_flag(&args, "--no-install")).map(drop),
+        "e2e" => web::e2e(
+            &root(),
+            !has_flag(&args, "--no-install"),
+            has_flag(&args, "--update-screenshot"),
+        ),
+        "bench-web" => web::bench(&root(), !has_flag(&args, "--no-install")),
         "setup" => test::setup(&root()),
         "help" | "--help" | "-h" => {
             print!("{HELP}");

@@ -7,15 +7,23 @@ use std::process::Command;
 
 use anyhow::{Context, Result, bail};
 
-/// Runs a command, echoing it; fails with its status.
+/// Runs a command, echoing it and, when it ends, how long it took (CI has a time budget);
+/// fails with its status.
 pub fn run(cmd: &mut Command) -> Result<()> {
     eprintln!("+ {}", describe(cmd));
+    let start = std::time::Instant::now();
     let status = cmd
         .status()
         .with_context(|| format!("cannot start {}", describe(cmd)))?;
+    let elapsed = start.elapsed().as_secs_f64();
     if !status.success() {
-        bail!("`{}` failed with {status}", describe(cmd));
+        bail!(
+            "`{}` failed with {status} after {elapsed:.0} s",
+            describe(cmd)
+        );
     }
+    let short: String = describe(cmd).chars().take(60).collect();
+    eprintln!("  ({elapsed:.0} s: {short}…)");
     Ok(())
 }
 
@@ -41,10 +49,10 @@ pub fn wasm_bindgen_version(root: &Path) -> Result<String> {
     let lock = std::fs::read_to_string(root.join("Cargo.lock")).context("reading Cargo.lock")?;
     let mut lines = lock.lines();
     while let Some(line) = lines.next() {
-        if line == "name = \"wasm-bindgen\"" {
-            if let Some(v) = lines.next().and_then(|l| l.strip_prefix("version = \"")) {
-                return Ok(v.trim_end_matches('"').to_owned());
-            }
+        if line == "name = \"wasm-bindgen\""
+            && let Some(v) = lines.next().and_then(|l| l.strip_prefix("version = \""))
+        {
+            return Ok(v.trim_end_matches('"').to_owned());
         }
     }
     bail!("Cargo.lock has no wasm-bindgen package")
@@ -53,7 +61,10 @@ pub fn wasm_bindgen_version(root: &Path) -> Result<String> {
 /// `rustup target add wasm32-unknown-unknown` unless installed.
 pub fn wasm_target() -> Result<()> {
     let installed = output("rustup", &["target", "list", "--installed"]).unwrap_or_default();
-    if installed.lines().any(|l| l.trim() == "wasm32-unknown-unknown") {
+    if installed
+        .lines()
+        .any(|l| l.trim() == "wasm32-unknown-unknown")
+    {
         return Ok(());
     }
     run(Command::new("rustup").args(["target", "add", "wasm32-unknown-unknown"]))
@@ -72,6 +83,44 @@ pub fn wasm_bindgen_cli(version: &str) -> Result<()> {
     }
     // Without --locked: with it, resolution fails on a dependency version the registry lacks.
     run(Command::new("cargo").args(["install", "wasm-bindgen-cli", "--version", version]))
+}
+
+/// The wasm-pack version `cargo xtask setup` installs.
+pub const WASM_PACK_VERSION: &str = "0.15.1";
+
+/// `wasm-pack` at [`WASM_PACK_VERSION`], from crates.io (it is always run with
+/// `--mode no-install --no-opt`, so it never downloads a tool itself).
+pub fn wasm_pack() -> Result<()> {
+    let have = output("wasm-pack", &["--version"]).unwrap_or_default();
+    if have.split_whitespace().nth(1) == Some(WASM_PACK_VERSION) {
+        return Ok(());
+    }
+    run(Command::new("cargo").args(["install", "wasm-pack", "--version", WASM_PACK_VERSION]))
+}
+
+/// The Debian packages the browser and GPU tests use: Chromium and its WebDriver, and Mesa's
+/// Vulkan drivers (lavapipe) for native offscreen rendering without a GPU.
+pub const BROWSER_PACKAGES: &[&str] = &[
+    "chromium",
+    "chromium-driver",
+    "mesa-vulkan-drivers",
+    "libvulkan1",
+];
+
+/// Debian's Chromium WebDriver (wasm-bindgen-test-runner's `CHROMEDRIVER`).
+pub const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
+
+/// A private `XDG_RUNTIME_DIR` for Mesa (it warns when the variable is unset or shared).
+pub fn private_runtime_dir() -> Result<std::path::PathBuf> {
+    let dir = std::env::temp_dir().join(format!("reachlab-xdg-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt as _;
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700))
+            .with_context(|| format!("restricting {}", dir.display()))?;
+    }
+    Ok(dir)
 }
 
 fn is_root() -> bool {

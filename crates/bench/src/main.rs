@@ -2,8 +2,10 @@
 //!
 //! ```text
 //! cargo run --release -p bench -- kinematics [--reference DIR]
+//! cargo run --release -p bench -- env [--quick]
 //! ```
 
+mod env_bench;
 mod kinematics_bench;
 
 use anyhow::{Result, bail};
@@ -13,7 +15,8 @@ fn main() -> Result<()> {
     match args.first().map(String::as_str) {
         Some("kinematics") => kinematics_bench::run(&args[1..]),
         Some("svd") => kinematics_bench::svd_cost(),
-        _ => bail!("usage: bench kinematics [--reference DIR]"),
+        Some("env") => env_bench::run(&args[1..]),
+        _ => bail!("usage: bench kinematics [--reference DIR] | env [--quick] | svd"),
     }
 }
 

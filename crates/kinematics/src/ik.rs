@@ -162,6 +162,8 @@ pub fn solve(
     let q1: Quat = rotation::quat_from_matrix(&target.matrix3);
 
     let mut jacobian = robot.jacobian_from_frames(&frames[..n], &ee)?;
+    // Whether `jacobian` belongs to the current iterate.
+    let mut jacobian_current = true;
     let mut converged = true;
     let mut iterations = 0u32;
     let mut evaluations = 0u32;
@@ -188,7 +190,6 @@ pub fn solve(
         let mut exit_index = 0;
         for it in 0..config.max_iterations {
             exit_index = it;
-            robot.jacobian_into(&frames[..n], &ee, &mut jacobian);
             let dp = p_t - ee.translation;
             let dr = rotation::angle_axis_error(&r_t, &ee.matrix3);
             let e = [dp.x, dp.y, dp.z, dr.x, dr.y, dr.z];
@@ -196,8 +197,13 @@ pub fn solve(
             evaluations += 1;
             if quadratic_error < config.tolerance {
                 reached = true;
+                jacobian_current = false;
                 break;
             }
+            // The paper's code computes J at every evaluation; only the ones used by an update
+            // (and the last one, for the singularity test) matter, so J is computed here.
+            robot.jacobian_into(&frames[..n], &ee, &mut jacobian);
+            jacobian_current = true;
             let lambda = quadratic_error + config.damping_bias;
             if normal.solve(jacobian.columns(), &e, lambda, &mut dq).is_none() {
                 break;
@@ -222,6 +228,11 @@ pub fn solve(
         waypoints_reached += 1;
     }
 
+    // The singularity test uses the Jacobian of the last evaluation, as the paper's code does:
+    // at the final iterate when it converged, before the last update when it failed.
+    if !jacobian_current {
+        robot.jacobian_into(&frames[..n], &ee, &mut jacobian);
+    }
     let near_singular = min_singular_value_at_most(jacobian.columns(), config.singular_threshold);
     Ok(IkSolution {
         theta: q[..n].to_vec(),

@@ -7,6 +7,8 @@
 //! - **wireframe boxes** ([`WireBox`]): the 12 edges of a transformed unit cube (search and target
 //!   regions, collider OBBs);
 //! - **line segments** ([`Line`]) and an optional ground **grid** ([`Grid`]) on `z = 0`;
+//! - **overlays**: meshes drawn on top of everything else (handles, gizmos;
+//!   [`Scene::overlays`]);
 //! - a camera ([`CameraMatrices`]), a light direction and a clear colour.
 //!
 //! The [`Renderer`] draws it into whatever [`wgpu::TextureView`] it is given: a surface texture,

@@ -260,6 +260,7 @@ pub struct Renderer {
     sample_count: u32,
     mesh_opaque: wgpu::RenderPipeline,
     mesh_translucent: wgpu::RenderPipeline,
+    mesh_overlay: wgpu::RenderPipeline,
     lines: wgpu::RenderPipeline,
     frame_buffer: wgpu::Buffer,
     frame_bind_group: wgpu::BindGroup,
@@ -272,6 +273,7 @@ pub struct Renderer {
     targets: Option<Targets>,
     opaque_draws: Vec<Draw>,
     translucent_draws: Vec<Draw>,
+    overlay_draws: Vec<Draw>,
     line_vertex_count: u32,
     clear_color: wgpu::Color,
     // Scratch, kept for its capacity.
@@ -365,13 +367,15 @@ impl Renderer {
                 attributes: &instance_attributes,
             }),
         ];
-        let mesh_pipeline = |label: &str, translucent: bool| {
+        // `translucent`: blend, test against the opaque depth, write none; `overlay`: the
+        // depth-squeezing vertex stage (see `vs_overlay`), blend, write depth.
+        let mesh_pipeline = |label: &str, translucent: bool, overlay: bool| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&layout),
                 vertex: wgpu::VertexState {
                     module: &mesh_module,
-                    entry_point: Some("vs_main"),
+                    entry_point: Some(if overlay { "vs_overlay" } else { "vs_main" }),
                     compilation_options: wgpu::PipelineCompilationOptions::default(),
                     buffers: &mesh_buffers,
                 },
@@ -397,7 +401,7 @@ impl Renderer {
                     compilation_options: wgpu::PipelineCompilationOptions::default(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format: target_format,
-                        blend: Some(if translucent {
+                        blend: Some(if translucent || overlay {
                             wgpu::BlendState::ALPHA_BLENDING
                         } else {
                             wgpu::BlendState::REPLACE
@@ -409,8 +413,9 @@ impl Renderer {
                 cache: None,
             })
         };
-        let mesh_opaque = mesh_pipeline("render::mesh opaque", false);
-        let mesh_translucent = mesh_pipeline("render::mesh translucent", true);
+        let mesh_opaque = mesh_pipeline("render::mesh opaque", false, false);
+        let mesh_translucent = mesh_pipeline("render::mesh translucent", true, false);
+        let mesh_overlay = mesh_pipeline("render::mesh overlay", false, true);
 
         let line_attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
         let lines = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -457,6 +462,7 @@ impl Renderer {
             sample_count,
             mesh_opaque,
             mesh_translucent,
+            mesh_overlay,
             lines,
             frame_buffer,
             frame_bind_group,
@@ -471,6 +477,7 @@ impl Renderer {
             targets: None,
             opaque_draws: Vec::new(),
             translucent_draws: Vec::new(),
+            overlay_draws: Vec::new(),
             line_vertex_count: 0,
             clear_color: wgpu::Color::BLACK,
             instance_scratch: Vec::new(),
@@ -583,10 +590,19 @@ impl Renderer {
         opaque.sort_by_key(|(key, _)| *key);
         // Translucent: back to front.
         translucent.sort_by(|a, b| b.0.total_cmp(&a.0));
+        // Overlays: grouped by mesh; depth orders them.
+        let mut overlays: Vec<(MeshKey, &MeshInstance)> = scene
+            .overlays
+            .iter()
+            .filter(|m| m.color[3] > 0.0)
+            .map(|m| (MeshKey::new(m.shape), m))
+            .collect();
+        overlays.sort_by_key(|(key, _)| *key);
 
         self.instance_scratch.clear();
         self.opaque_draws.clear();
         self.translucent_draws.clear();
+        self.overlay_draws.clear();
         let frame = self.frame;
         let mut push = |draws: &mut Vec<Draw>, key: MeshKey, instance: &MeshInstance| {
             let index = self.instance_scratch.len() as u32;
@@ -609,6 +625,9 @@ impl Renderer {
         }
         for (_, key, m) in translucent {
             push(&mut self.translucent_draws, key, m);
+        }
+        for (key, m) in overlays {
+            push(&mut self.overlay_draws, key, m);
         }
         self.meshes.retain(|key, mesh| {
             !matches!(key, MeshKey::Capsule { .. }) || mesh.last_used + MESH_CACHE_FRAMES > frame
@@ -653,8 +672,8 @@ impl Renderer {
     }
 
     /// Records the frame prepared by the last [`prepare`](Self::prepare) as one render pass
-    /// into `target`: clear, opaque meshes, lines (grid, wire boxes, segments), then translucent
-    /// meshes back to front. `target` must be a view of [`target_format`](Self::target_format)
+    /// into `target`: clear, opaque meshes, lines (grid, wire boxes, segments), translucent
+    /// meshes back to front, then overlays on top. `target` must be a view of [`target_format`](Self::target_format)
     /// with the size given to `prepare`, of a texture with `RENDER_ATTACHMENT` usage.
     ///
     /// # Errors
@@ -720,6 +739,7 @@ impl Renderer {
             pass.draw(0..self.line_vertex_count, 0..1);
         }
         self.draw_meshes(&mut pass, &self.mesh_translucent, &self.translucent_draws);
+        self.draw_meshes(&mut pass, &self.mesh_overlay, &self.overlay_draws);
         Ok(())
     }
 

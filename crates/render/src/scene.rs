@@ -131,6 +131,10 @@ pub struct Scene {
     pub lines: Vec<Line>,
     /// An optional ground grid on `z = 0`.
     pub grid: Option<Grid>,
+    /// Shaded meshes drawn **on top** of everything else: never hidden by the rest of the
+    /// scene, still hiding each other by depth (handles and gizmos that must stay grabbable
+    /// inside other geometry). Alpha blends over what is beneath; no sorting among them.
+    pub overlays: Vec<MeshInstance>,
 }
 
 impl Scene {
@@ -149,16 +153,18 @@ impl Scene {
             wire_boxes: Vec::new(),
             lines: Vec::new(),
             grid: None,
+            overlays: Vec::new(),
         }
     }
 
-    /// Removes every object (meshes, boxes, lines, grid) and keeps the camera, light, background
-    /// and the vectors' capacity.
+    /// Removes every object (meshes, boxes, lines, grid, overlays) and keeps the camera, light,
+    /// background and the vectors' capacity.
     pub fn clear_objects(&mut self) {
         self.meshes.clear();
         self.wire_boxes.clear();
         self.lines.clear();
         self.grid = None;
+        self.overlays.clear();
     }
 }
 

@@ -200,6 +200,37 @@ fn depth_test_nearer_object_occludes_farther_one_in_any_order() {
 }
 
 #[test]
+fn overlays_show_through_the_scene_and_hide_each_other() {
+    let Some(mut gpu) = gpu("overlays_show_through_the_scene_and_hide_each_other") else {
+        return;
+    };
+    // A green cube hidden inside the red box, and a blue one behind the box: as overlays both
+    // show through the box, and the nearer (green) one hides the farther one.
+    let inside = cube(TARGET, 0.2, GREEN);
+    let behind = cube(TARGET - (EYE - TARGET).normalize() * 0.6, 0.35, BLUE);
+    let mut scene = scene();
+    scene.meshes.push(cube(TARGET, 0.5, RED));
+    scene.meshes.push(inside);
+    assert!(reddish(centre(&gpu.render(&scene, SIZE, SIZE).unwrap())));
+    scene.meshes.pop();
+    for overlays in [vec![inside, behind], vec![behind, inside]] {
+        scene.overlays = overlays;
+        let image = gpu.render(&scene, SIZE, SIZE).unwrap();
+        let p = centre(&image);
+        assert!(greenish(p), "centre {p:?} is not the green overlay");
+        // Beside the green cube, the blue one (larger on screen) shows through the red box.
+        let (x, y) = pixel_of(&scene, TARGET + Vec3::new(0.0, 0.14, 0.0));
+        let beside = image.pixel(x, y).unwrap();
+        assert!(
+            bluish(beside),
+            "beside the green cube {beside:?} is not blue"
+        );
+    }
+    scene.clear_objects();
+    assert!(scene.overlays.is_empty());
+}
+
+#[test]
 fn translucent_mesh_blends_over_opaque_one() {
     let Some(mut gpu) = gpu("translucent_mesh_blends_over_opaque_one") else {
         return;

@@ -26,8 +26,7 @@ struct VertexOut {
     @location(2) color: vec4<f32>,
 };
 
-@vertex
-fn vs_main(vertex: VertexIn, instance: InstanceIn) -> VertexOut {
+fn transform(vertex: VertexIn, instance: InstanceIn) -> VertexOut {
     let model = mat4x4<f32>(instance.model_0, instance.model_1, instance.model_2, instance.model_3);
     let normal_matrix = mat3x3<f32>(instance.normal_0.xyz, instance.normal_1.xyz, instance.normal_2.xyz);
     let world = model * vec4<f32>(vertex.position, 1.0);
@@ -36,6 +35,23 @@ fn vs_main(vertex: VertexIn, instance: InstanceIn) -> VertexOut {
     out.world_position = world.xyz;
     out.world_normal = normal_matrix * vertex.normal;
     out.color = instance.color;
+    return out;
+}
+
+@vertex
+fn vs_main(vertex: VertexIn, instance: InstanceIn) -> VertexOut {
+    return transform(vertex, instance);
+}
+
+// Overlays (drawn on top of the scene): depth squeezed into [0, OVERLAY_DEPTH], in front of
+// any other geometry farther than about 1.001 x the near plane, and still ordered among
+// themselves. Scaling clip z (not z / w) keeps the depth interpolation perspective-correct.
+const OVERLAY_DEPTH: f32 = 0.0009765625; // 1 / 1024
+
+@vertex
+fn vs_overlay(vertex: VertexIn, instance: InstanceIn) -> VertexOut {
+    var out = transform(vertex, instance);
+    out.clip.z = out.clip.z * OVERLAY_DEPTH;
     return out;
 }
 

@@ -1,0 +1,775 @@
+//! The playground's state and everything that changes it.
+//!
+//! A [`Playground`] holds one robot in its E1 environment: joints, target, the last IK
+//! verdict, the camera, what is shown and what the pointer is doing. It is plain data with
+//! methods — no clock, no DOM, no GPU — so the web page, a native window and the tests drive
+//! the same code:
+//! - pointer input: [`pointer_down`](Playground::pointer_down),
+//!   [`pointer_move`](Playground::pointer_move), [`pointer_up`](Playground::pointer_up),
+//!   [`wheel`](Playground::wheel), in pixels of the viewport (origin top-left, y down);
+//! - controls and scripts: [`set_robot`](Playground::set_robot),
+//!   [`set_target`](Playground::set_target), [`set_joints`](Playground::set_joints),
+//!   [`set_options`](Playground::set_options), [`reset`](Playground::reset);
+//! - output: [`scene`](Playground::scene) for the renderer,
+//!   [`status_line`](Playground::status_line) and the getters for the page.
+//!
+//! The pointer methods return whether a redraw is needed; the setters that run IK return its
+//! [`FollowReport`]; every fallible call leaves the state unchanged on error.
+
+use std::f32::consts::FRAC_PI_4;
+
+use glam::{DVec3, Vec2};
+use kinematics::{Frames, Robot};
+use render::camera::OrbitCamera;
+use render::{Grid, Scene};
+use robots::{Aabb, EnvId, EnvSpec, RobotPackage};
+
+use crate::PlaygroundError;
+use crate::drag::{AXES, AxisDrag, Cursor, Drag, Handle, Handles, PlaneDrag, PointerButton};
+use crate::follow::{FollowReport, Follower, IkVerdict};
+use crate::scene::{self, SceneView, ViewOptions};
+
+/// The robot shown when none (or an unknown one) is asked for.
+pub const DEFAULT_ROBOT: &str = "ur3";
+
+/// The target sphere's radius as a fraction of the view's half height (about 11 pixels in an
+/// 800-pixel-tall canvas).
+pub const HANDLE_SIZE: f32 = 0.028;
+
+/// The robot to load for a requested id (`?robot=` in the page's URL): the id when it names an
+/// embedded robot, else [`DEFAULT_ROBOT`] together with the error to show.
+pub fn resolve_robot_id(requested: Option<&str>) -> (&'static str, Option<PlaygroundError>) {
+    let Some(requested) = requested.filter(|id| !id.is_empty()) else {
+        return (DEFAULT_ROBOT, None);
+    };
+    match robots::BUILTIN.iter().find(|id| **id == requested) {
+        Some(id) => (id, None),
+        None => (
+            DEFAULT_ROBOT,
+            Some(PlaygroundError::UnknownRobot {
+                id: requested.to_owned(),
+            }),
+        ),
+    }
+}
+
+/// The display name of embedded robot `id` (`"Universal Robots UR3"`), read from the `name` key
+/// of its reach spec without parsing its URDF, which takes milliseconds per robot in wasm: for
+/// a robot picker that lists all six before the first frame. `None` for an id that is not
+/// embedded.
+pub fn robot_display_name(id: &str) -> Option<String> {
+    let (_, spec) = robots::builtin_files(id)?;
+    let table: toml::Table = toml::from_str(spec).ok()?;
+    table.get("name")?.as_str().map(str::to_owned)
+}
+
+/// One robot in the paper's scene, a draggable target and the camera (see the
+/// [module docs](self)).
+#[derive(Clone, Debug)]
+pub struct Playground {
+    id: String,
+    package: RobotPackage,
+    env: EnvSpec,
+    follower: Follower,
+    joints: Vec<f64>,
+    frames: Frames,
+    report: FollowReport,
+    /// The joints were set by hand after `report`.
+    manual: bool,
+    grid: Grid,
+    camera: OrbitCamera,
+    drag: Drag,
+    hovered: Option<Handle>,
+    options: ViewOptions,
+}
+
+impl Playground {
+    /// Loads embedded robot `id` (one of [`robots::BUILTIN`]) at its E1 home, with the target at
+    /// the centre of its target box and the robot following it.
+    ///
+    /// # Errors
+    /// [`PlaygroundError::UnknownRobot`] for an id that is not embedded;
+    /// [`PlaygroundError::Robot`] / [`PlaygroundError::Kinematics`] if the robot fails to load
+    /// (a bug: every embedded robot is tested).
+    pub fn new(id: &str) -> Result<Self, PlaygroundError> {
+        let package = robots::builtin(id).map_err(|e| PlaygroundError::loading(id, e))?;
+        Self::from_package(package)
+    }
+
+    /// A playground for any robot package with an E1 environment.
+    ///
+    /// # Errors
+    /// [`PlaygroundError::Robot`] when the spec has no E1; [`PlaygroundError::Kinematics`] when
+    /// its home is refused by forward kinematics.
+    pub fn from_package(package: RobotPackage) -> Result<Self, PlaygroundError> {
+        let id = package.spec.id.clone();
+        let env = package
+            .spec
+            .env(EnvId::E1)
+            .map_err(|e| PlaygroundError::loading(&id, e))?
+            .clone();
+        let home = package.robot.forward_kinematics(&env.home)?;
+        let follower = Follower::new(env.search_box, home.ee.matrix3);
+        let bounds = scene::robot_bounds(&package.robot, &home).map_or(env.search_box, |b| Aabb {
+            min: b.min.min(env.search_box.min),
+            max: b.max.max(env.search_box.max),
+        });
+        let mut playground = Self {
+            id,
+            joints: env.home.clone(),
+            report: FollowReport {
+                requested: home.ee.translation,
+                target: home.ee.translation,
+                clamped: false,
+                converged: true,
+            },
+            frames: home,
+            follower,
+            env,
+            package,
+            manual: false,
+            grid: grid_for(&bounds),
+            camera: camera_for(&bounds),
+            drag: Drag::Idle,
+            hovered: None,
+            options: ViewOptions::default(),
+        };
+        playground.set_target(playground.env.target_box.centre())?;
+        Ok(playground)
+    }
+
+    /// Switches to embedded robot `id` (see [`new`](Self::new)), keeping the view options; the
+    /// camera is framed on the new robot. On error nothing changes.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new).
+    pub fn set_robot(&mut self, id: &str) -> Result<(), PlaygroundError> {
+        let mut next = Self::new(id)?;
+        next.options = self.options;
+        *self = next;
+        Ok(())
+    }
+
+    /// The robot's id (`"ur3"`, …).
+    pub fn robot_id(&self) -> &str {
+        &self.id
+    }
+
+    /// The robot's display name.
+    pub fn robot_name(&self) -> &str {
+        &self.package.spec.name
+    }
+
+    /// The kinematic model.
+    pub fn robot(&self) -> &Robot {
+        &self.package.robot
+    }
+
+    /// The environment shown (E1: search box, target box, home).
+    pub fn env(&self) -> &EnvSpec {
+        &self.env
+    }
+
+    /// The joint values, in the robot's joint order (radians; metres for prismatic joints).
+    pub fn joints(&self) -> &[f64] {
+        &self.joints
+    }
+
+    /// Every frame at the current joints.
+    pub fn frames(&self) -> &Frames {
+        &self.frames
+    }
+
+    /// The tool position (world, metres).
+    pub fn ee_position(&self) -> DVec3 {
+        self.frames.ee.translation
+    }
+
+    /// The target IK aims at: the requested target clamped into the search box.
+    pub fn target(&self) -> DVec3 {
+        self.report.target
+    }
+
+    /// The target as last requested (may lie outside the search box).
+    pub fn requested_target(&self) -> DVec3 {
+        self.report.requested
+    }
+
+    /// The last IK follow.
+    pub fn report(&self) -> &FollowReport {
+        &self.report
+    }
+
+    /// What to tell the user: reached, unreachable, or joints set by hand.
+    pub fn verdict(&self) -> IkVerdict {
+        if self.manual {
+            IkVerdict::Manual
+        } else {
+            self.report.verdict()
+        }
+    }
+
+    /// Distance from the tool to the (clamped) target, metres.
+    pub fn distance_to_target(&self) -> f64 {
+        self.ee_position().distance(self.target())
+    }
+
+    /// What is shown.
+    pub fn options(&self) -> ViewOptions {
+        self.options
+    }
+
+    /// Changes what is shown; returns whether anything changed (redraw).
+    pub fn set_options(&mut self, options: ViewOptions) -> bool {
+        let changed = options != self.options;
+        self.options = options;
+        changed
+    }
+
+    /// The camera.
+    pub fn camera(&self) -> &OrbitCamera {
+        &self.camera
+    }
+
+    /// The camera, to move it by hand.
+    pub fn camera_mut(&mut self) -> &mut OrbitCamera {
+        &mut self.camera
+    }
+
+    /// The target's handles: at the target, sized to a constant fraction of the view
+    /// ([`HANDLE_SIZE`] of its half height at the orbit distance), like an editor's gizmo, so
+    /// they stay grabbable at any zoom and for robots of any size.
+    pub fn handles(&self) -> Handles {
+        let half_height = self.camera.distance * (0.5 * self.camera.fov_y).tan();
+        Handles {
+            centre: self.target().as_vec3(),
+            radius: HANDLE_SIZE * half_height,
+        }
+    }
+
+    /// Moves the target to `requested` (clamped into the search box) and lets the robot follow
+    /// by IK from its current joints; when IK fails the robot keeps its joints.
+    ///
+    /// # Errors
+    /// [`PlaygroundError::NonFiniteTarget`] (nothing changes); [`PlaygroundError::Kinematics`]
+    /// if the solver refuses the current joints (a bug).
+    pub fn set_target(&mut self, requested: DVec3) -> Result<FollowReport, PlaygroundError> {
+        self.follow_from(self.joints.clone(), requested)
+    }
+
+    /// Follows `requested` from `joints` and commits joints, frames and report together.
+    fn follow_from(
+        &mut self,
+        mut joints: Vec<f64>,
+        requested: DVec3,
+    ) -> Result<FollowReport, PlaygroundError> {
+        let robot = &self.package.robot;
+        let report = self.follower.follow(robot, &mut joints, requested)?;
+        self.frames = robot.forward_kinematics(&joints)?;
+        self.joints = joints;
+        self.report = report;
+        self.manual = false;
+        Ok(report)
+    }
+
+    /// Sets every joint (clamped to its limits); the verdict becomes [`IkVerdict::Manual`]
+    /// and the target stays where it is.
+    ///
+    /// # Errors
+    /// [`PlaygroundError::JointCount`], [`PlaygroundError::NonFiniteJoint`] (nothing changes).
+    pub fn set_joints(&mut self, joints: &[f64]) -> Result<(), PlaygroundError> {
+        let robot = &self.package.robot;
+        if joints.len() != robot.dof() {
+            return Err(PlaygroundError::JointCount {
+                expected: robot.dof(),
+                got: joints.len(),
+            });
+        }
+        if let Some((index, &value)) = joints.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(PlaygroundError::NonFiniteJoint { index, value });
+        }
+        let clamped: Vec<f64> = robot
+            .limits()
+            .zip(joints)
+            .map(|(limits, &value)| limits.clamp(value))
+            .collect();
+        self.frames = robot.forward_kinematics(&clamped)?;
+        self.joints = clamped;
+        self.manual = true;
+        Ok(())
+    }
+
+    /// Sets joint `index` (clamped to its limits), as a slider does.
+    ///
+    /// # Errors
+    /// [`PlaygroundError::NoSuchJoint`], [`PlaygroundError::NonFiniteJoint`].
+    pub fn set_joint(&mut self, index: usize, value: f64) -> Result<(), PlaygroundError> {
+        let count = self.joints.len();
+        let mut joints = self.joints.clone();
+        *joints
+            .get_mut(index)
+            .ok_or(PlaygroundError::NoSuchJoint { index, count })? = value;
+        self.set_joints(&joints)
+    }
+
+    /// Back to the home joints with the target at the centre of the target box.
+    ///
+    /// # Errors
+    /// As [`set_target`](Self::set_target) (a bug if it fails).
+    pub fn reset(&mut self) -> Result<FollowReport, PlaygroundError> {
+        self.follow_from(self.env.home.clone(), self.env.target_box.centre())
+    }
+
+    /// A button went down at pixel `(x, y)` of a `viewport = (width, height)` viewport: grabs
+    /// the handle under the pointer (primary button), or starts orbiting (primary elsewhere) or
+    /// panning (middle, secondary). Returns whether to redraw.
+    pub fn pointer_down(
+        &mut self,
+        button: PointerButton,
+        x: f32,
+        y: f32,
+        viewport: (f32, f32),
+    ) -> bool {
+        let pointer = Vec2::new(x, y);
+        self.drag = match button {
+            PointerButton::Primary => {
+                let ray = self.camera.ray(x, y, viewport.0, viewport.1);
+                let handles = self.handles();
+                match handles.pick(&ray) {
+                    Some((Handle::Sphere, _)) => {
+                        PlaneDrag::grab(&ray, handles.centre, self.camera.forward())
+                            .map_or(Drag::Orbit(pointer), Drag::Plane)
+                    }
+                    Some((Handle::Axis(axis), _)) => {
+                        AxisDrag::grab(&ray, handles.centre, AXES[axis])
+                            .map_or(Drag::Orbit(pointer), |drag| {
+                                Drag::Axis(drag, self.target().to_array())
+                            })
+                    }
+                    None => Drag::Orbit(pointer),
+                }
+            }
+            PointerButton::Middle | PointerButton::Secondary => Drag::Pan(pointer),
+        };
+        self.drag.active_handle().is_some()
+    }
+
+    /// The pointer moved to `(x, y)`: orbits, pans or drags the target (the robot follows), or,
+    /// with no button held, updates which handle is highlighted. Returns whether to redraw.
+    ///
+    /// # Errors
+    /// As [`set_target`](Self::set_target), while dragging the target (a bug if it fails).
+    pub fn pointer_move(
+        &mut self,
+        x: f32,
+        y: f32,
+        viewport: (f32, f32),
+    ) -> Result<bool, PlaygroundError> {
+        let pointer = Vec2::new(x, y);
+        let ray = self.camera.ray(x, y, viewport.0, viewport.1);
+        match self.drag {
+            Drag::Idle => {
+                let hovered = self.handles().pick(&ray).map(|(handle, _)| handle);
+                let changed = hovered != self.hovered;
+                self.hovered = hovered;
+                Ok(changed)
+            }
+            Drag::Orbit(last) => {
+                let delta = pointer - last;
+                self.camera.rotate(delta.x, delta.y, viewport.1);
+                self.drag = Drag::Orbit(pointer);
+                Ok(delta != Vec2::ZERO)
+            }
+            Drag::Pan(last) => {
+                let delta = pointer - last;
+                self.camera.pan(delta.x, delta.y, viewport);
+                self.drag = Drag::Pan(pointer);
+                Ok(delta != Vec2::ZERO)
+            }
+            Drag::Plane(drag) => match drag.position(&ray) {
+                Some(p) => self.set_target(p.as_dvec3()).map(|_| true),
+                None => Ok(false),
+            },
+            Drag::Axis(drag, start) => match drag.offset(&ray) {
+                Some(s) => {
+                    let requested = DVec3::from(start) + drag.dir().as_dvec3() * f64::from(s);
+                    self.set_target(requested).map(|_| true)
+                }
+                None => Ok(false),
+            },
+        }
+    }
+
+    /// The button was released (or the pointer lost): ends any drag. Returns whether to redraw.
+    pub fn pointer_up(&mut self) -> bool {
+        let was_dragging_a_handle = self.drag.active_handle().is_some();
+        self.drag = Drag::Idle;
+        was_dragging_a_handle
+    }
+
+    /// A wheel turned by `delta_y` pixels (DOM `WheelEvent.deltaY`: positive zooms out).
+    /// Returns whether to redraw.
+    pub fn wheel(&mut self, delta_y: f32) -> bool {
+        let before = self.camera.distance;
+        self.camera.zoom(delta_y);
+        self.camera.distance != before
+    }
+
+    /// The pointer shape for the current state.
+    pub fn cursor(&self) -> Cursor {
+        self.drag.cursor(self.hovered)
+    }
+
+    /// Whether a button is held (a drag, orbit or pan is in progress).
+    pub fn is_dragging(&self) -> bool {
+        self.drag != Drag::Idle
+    }
+
+    /// Where a world point appears in a `viewport = (width, height)` viewport (pixels, origin
+    /// top-left), `None` behind the camera.
+    pub fn screen_position(&self, world: DVec3, viewport: (f32, f32)) -> Option<Vec2> {
+        self.camera.project(world.as_vec3(), viewport.0, viewport.1)
+    }
+
+    /// The scene to draw in a viewport of `aspect` = width / height.
+    pub fn scene(&self, aspect: f32) -> Scene {
+        scene::build(&SceneView {
+            robot: &self.package.robot,
+            frames: &self.frames,
+            env: &self.env,
+            handles: self.handles(),
+            requested: self.requested_target(),
+            verdict: self.verdict(),
+            highlighted: self.drag.active_handle().or(self.hovered),
+            options: self.options,
+            grid: self.grid,
+            camera: self.camera.matrices(aspect),
+        })
+    }
+
+    /// One line for the page's status bar: robot, backend, tool position, distance to the
+    /// target and the IK verdict.
+    pub fn status_line(&self, backend: &str) -> String {
+        let ee = self.ee_position();
+        let verdict = match self.verdict() {
+            IkVerdict::Reached => "reached",
+            IkVerdict::Manual => "manual (joints set by hand)",
+            IkVerdict::Unreachable if self.report.clamped => {
+                "unreachable (target clamped to the search box)"
+            }
+            IkVerdict::Unreachable => "unreachable (IK did not converge; last good joints kept)",
+        };
+        format!(
+            "{} · {backend} · EE ({:.3}, {:.3}, {:.3}) m · {} to target · IK {verdict}",
+            self.robot_name(),
+            ee.x,
+            ee.y,
+            ee.z,
+            format_distance(self.distance_to_target()),
+        )
+    }
+}
+
+/// A distance for people: millimetres below a metre.
+fn format_distance(metres: f64) -> String {
+    if metres < 1.0 {
+        format!("{:.1} mm", metres * 1000.0)
+    } else {
+        format!("{metres:.3} m")
+    }
+}
+
+/// A ground grid covering `bounds` (robot and search box) with some margin.
+fn grid_for(bounds: &Aabb) -> Grid {
+    let extent = bounds
+        .min
+        .abs()
+        .max(bounds.max.abs())
+        .truncate()
+        .max_element() as f32;
+    let half_size = ((1.3 * extent) / 0.25).ceil().max(2.0) * 0.25;
+    Grid {
+        half_size,
+        spacing: if half_size <= 1.0 { 0.05 } else { 0.1 },
+        color: scene::GRID,
+    }
+}
+
+/// An orbit camera that shows all of `bounds`, from the front right and above.
+fn camera_for(bounds: &Aabb) -> OrbitCamera {
+    let defaults = OrbitCamera::default();
+    let radius = (0.5 * bounds.size().length()) as f32;
+    let distance = 1.1 * radius / (0.5 * defaults.fov_y).sin();
+    OrbitCamera {
+        target: bounds.centre().as_vec3(),
+        distance: distance.max(defaults.min_distance),
+        yaw: -FRAC_PI_4,
+        pitch: 0.45,
+        ..defaults
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::*;
+
+    const VIEW: (f32, f32) = (800.0, 600.0);
+
+    fn ur3() -> Playground {
+        Playground::new("ur3").unwrap()
+    }
+
+    fn pixel_of(p: &Playground, world: Vec3) -> Vec2 {
+        p.camera().project(world, VIEW.0, VIEW.1).unwrap()
+    }
+
+    #[test]
+    fn starts_at_home_reaching_the_target_box_centre() {
+        for id in robots::BUILTIN {
+            let p = Playground::new(id).unwrap();
+            assert_eq!(p.robot_id(), id);
+            assert_eq!(p.target(), p.env().target_box.centre());
+            assert_eq!(p.verdict(), IkVerdict::Reached, "{id}");
+            assert!(p.distance_to_target() < 1e-9, "{id}");
+            // The camera sees the target.
+            let seen = pixel_of(&p, p.target().as_vec3());
+            assert!(seen.cmpge(Vec2::ZERO).all() && seen.cmple(Vec2::from(VIEW)).all());
+        }
+    }
+
+    #[test]
+    fn unknown_robots_fall_back_to_the_ur3_with_an_error() {
+        assert_eq!(resolve_robot_id(None), (DEFAULT_ROBOT, None));
+        assert_eq!(resolve_robot_id(Some("")), (DEFAULT_ROBOT, None));
+        assert_eq!(resolve_robot_id(Some("abb_irb_120")), ("abb_irb_120", None));
+        let (id, error) = resolve_robot_id(Some("r2d2"));
+        assert_eq!(id, "ur3");
+        let message = error.unwrap().to_string();
+        assert!(
+            message.contains("r2d2") && message.contains("epson_ls3_b401s"),
+            "{message}"
+        );
+        assert!(matches!(
+            Playground::new("r2d2"),
+            Err(PlaygroundError::UnknownRobot { .. })
+        ));
+        let mut p = ur3();
+        assert!(p.set_robot("nope").is_err());
+        assert_eq!(p.robot_id(), "ur3");
+    }
+
+    #[test]
+    fn display_names_match_the_loaded_specs() {
+        for id in robots::BUILTIN {
+            let name = robot_display_name(id);
+            assert_eq!(
+                name,
+                Some(Playground::new(id).unwrap().robot_name().to_owned())
+            );
+        }
+        assert_eq!(robot_display_name("r2d2"), None);
+    }
+
+    #[test]
+    fn switching_robots_keeps_the_view_options() {
+        let mut p = ur3();
+        p.set_options(ViewOptions {
+            robot: true,
+            colliders: true,
+        });
+        p.set_robot("epson_ls3_b401s").unwrap();
+        assert_eq!(p.robot_id(), "epson_ls3_b401s");
+        assert_eq!(p.robot_name(), "Epson LS3-B401S (SCARA)");
+        assert!(p.options().colliders);
+        assert_eq!(p.joints().len(), p.robot().dof());
+    }
+
+    #[test]
+    fn dragging_the_sphere_moves_the_target_and_the_robot_follows() {
+        let mut p = ur3();
+        let start = pixel_of(&p, p.target().as_vec3());
+        assert!(p.pointer_down(PointerButton::Primary, start.x, start.y, VIEW));
+        assert_eq!(p.cursor(), Cursor::Grabbing);
+        let ee_before = p.ee_position();
+        // 20 px left: a few centimetres, well inside the search box.
+        let end = start - Vec2::new(20.0, 0.0);
+        assert!(p.pointer_move(end.x, end.y, VIEW).unwrap());
+        assert!(p.target().distance(ee_before) > 0.005);
+        assert_eq!(p.verdict(), IkVerdict::Reached);
+        assert!(p.distance_to_target() < 1e-6);
+        // The target is under the cursor.
+        assert!(pixel_of(&p, p.target().as_vec3()).abs_diff_eq(end, 0.05));
+        assert!(p.pointer_up());
+        assert!(!p.is_dragging());
+    }
+
+    #[test]
+    fn dragging_an_arrow_moves_along_its_axis_only() {
+        let mut p = ur3();
+        let before = p.target();
+        let tip = pixel_of(&p, p.handles().tip(2));
+        p.pointer_down(PointerButton::Primary, tip.x, tip.y, VIEW);
+        p.pointer_move(tip.x + 5.0, tip.y - 15.0, VIEW).unwrap();
+        let after = p.target();
+        assert!(after.z > before.z + 0.005, "{before} → {after}");
+        assert_eq!((after.x, after.y), (before.x, before.y));
+    }
+
+    #[test]
+    fn dragging_out_of_the_search_box_clamps_and_says_unreachable() {
+        let mut p = ur3();
+        let start = pixel_of(&p, p.target().as_vec3());
+        p.pointer_down(PointerButton::Primary, start.x, start.y, VIEW);
+        p.pointer_move(start.x - 400.0, start.y - 300.0, VIEW)
+            .unwrap();
+        let b = p.env().search_box;
+        assert!(p.report().clamped);
+        assert!(b.contains(p.target()));
+        assert!(!b.contains(p.requested_target()));
+        assert_eq!(p.verdict(), IkVerdict::Unreachable);
+        assert!(p.status_line("WebGL2").contains("clamped"));
+        assert!(
+            p.scene(1.0)
+                .meshes
+                .iter()
+                .any(|m| m.color == scene::REQUESTED)
+        );
+    }
+
+    #[test]
+    fn empty_space_orbits_right_button_pans_wheel_zooms() {
+        let mut p = ur3();
+        let camera = *p.camera();
+        p.pointer_down(PointerButton::Primary, 5.0, 5.0, VIEW);
+        assert_eq!(p.cursor(), Cursor::Move);
+        assert!(p.pointer_move(45.0, 5.0, VIEW).unwrap());
+        p.pointer_up();
+        assert_ne!(p.camera().yaw, camera.yaw);
+        assert_eq!(p.camera().target, camera.target);
+        let target = p.target();
+        p.pointer_down(PointerButton::Secondary, 5.0, 5.0, VIEW);
+        p.pointer_move(25.0, 30.0, VIEW).unwrap();
+        p.pointer_up();
+        assert_ne!(p.camera().target, camera.target);
+        assert_eq!(p.target(), target, "panning does not move the target");
+        let distance = p.camera().distance;
+        assert!(p.wheel(120.0));
+        assert!(p.camera().distance > distance);
+    }
+
+    #[test]
+    fn handles_keep_their_size_on_screen() {
+        let mut p = ur3();
+        let on_screen = |p: &Playground| {
+            let h = p.handles();
+            pixel_of(p, h.tip(0)).distance(pixel_of(p, h.centre))
+        };
+        let before = on_screen(&p);
+        p.wheel(-300.0);
+        assert!(
+            (on_screen(&p) - before).abs() < 0.05 * before,
+            "{before} px"
+        );
+        assert!(before > 30.0, "the x arrow is {before} px long");
+    }
+
+    #[test]
+    fn hovering_a_handle_highlights_it() {
+        let mut p = ur3();
+        let at = pixel_of(&p, p.target().as_vec3());
+        assert!(p.pointer_move(at.x, at.y, VIEW).unwrap());
+        assert_eq!(p.cursor(), Cursor::Grab);
+        assert!(
+            !p.pointer_move(at.x, at.y, VIEW).unwrap(),
+            "no change, no redraw"
+        );
+        let highlighted = p
+            .scene(1.0)
+            .overlays
+            .iter()
+            .filter(|m| m.color == scene::HIGHLIGHT)
+            .count();
+        assert_eq!(highlighted, 1);
+        assert!(p.pointer_move(1.0, 1.0, VIEW).unwrap());
+        assert_eq!(p.cursor(), Cursor::Default);
+    }
+
+    #[test]
+    fn sliders_set_joints_within_limits_and_the_verdict_turns_manual() {
+        let mut p = ur3();
+        let target = p.target();
+        p.set_joint(0, 100.0).unwrap();
+        assert_eq!(p.joints()[0], p.robot().joints()[0].limits().upper);
+        assert_eq!(p.verdict(), IkVerdict::Manual);
+        assert_eq!(p.target(), target);
+        assert!(p.status_line("WebGPU").contains("manual"));
+        assert!(matches!(
+            p.set_joint(9, 0.0),
+            Err(PlaygroundError::NoSuchJoint { index: 9, count: 6 })
+        ));
+        assert!(matches!(
+            p.set_joints(&[0.0; 3]),
+            Err(PlaygroundError::JointCount {
+                expected: 6,
+                got: 3
+            })
+        ));
+        assert!(p.set_joint(1, f64::NAN).is_err());
+        // From a nearby hand-set pose IK follows a new target again.
+        p.set_joint(0, p.env().home[0] + 0.2).unwrap();
+        assert_eq!(p.verdict(), IkVerdict::Manual);
+        let report = p.set_target(target + DVec3::new(0.0, 0.03, 0.0)).unwrap();
+        assert!(report.converged);
+        assert_eq!(p.verdict(), IkVerdict::Reached);
+        p.reset().unwrap();
+        assert_eq!(p.target(), p.env().target_box.centre());
+    }
+
+    #[test]
+    fn scripted_targets_are_validated() {
+        let mut p = ur3();
+        let joints = p.joints().to_vec();
+        assert!(matches!(
+            p.set_target(DVec3::new(f64::INFINITY, 0.0, 0.0)),
+            Err(PlaygroundError::NonFiniteTarget(_))
+        ));
+        assert_eq!(p.joints(), joints);
+        let report = p.set_target(DVec3::new(10.0, 10.0, 10.0)).unwrap();
+        assert!(report.clamped);
+        assert_eq!(p.target(), p.env().search_box.max);
+    }
+
+    #[test]
+    fn status_line_names_robot_backend_position_distance_and_verdict() {
+        let p = ur3();
+        let line = p.status_line("WebGPU");
+        assert!(
+            line.starts_with("Universal Robots UR3 · WebGPU · EE (0.325, 0.000, 0.095) m"),
+            "{line}"
+        );
+        assert!(
+            line.contains("0.0 mm to target") && line.ends_with("IK reached"),
+            "{line}"
+        );
+        assert_eq!(format_distance(1.5), "1.500 m");
+    }
+
+    #[test]
+    fn grid_and_camera_cover_the_scene() {
+        for id in robots::BUILTIN {
+            let p = Playground::new(id).unwrap();
+            let b = p.env().search_box;
+            let half = p.grid.half_size as f64;
+            assert!(b.max.x.abs() < half && b.min.y.abs() < half, "{id}");
+            for corner in [b.min, b.max] {
+                let seen = pixel_of(&p, corner.as_vec3());
+                assert!(
+                    seen.cmpge(Vec2::ZERO).all() && seen.cmple(Vec2::from(VIEW)).all(),
+                    "{id}: search box corner at {seen}"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,47 @@
+//! The reachlab playground: one of the paper's six robots in the paper's scene, a target to drag
+//! with the mouse, the robot following it by inverse kinematics.
+//!
+//! # Layout
+//! Everything but the `web` module (wasm32 only) is target-agnostic and tested natively:
+//! - [`app`]: the [`Playground`] — the robot, its joints, the target, the IK verdict, the camera,
+//!   what is shown — and its input methods (pointer, wheel, sliders, scripted calls);
+//! - [`follow`]: clamping the target to the search box and following it with
+//!   [`kinematics::ik::solve`] at the home orientation;
+//! - [`drag`]: the target's handles (a sphere for a camera-facing plane drag, three axis arrows for
+//!   a constrained drag) and the pointer state machine (drag a handle, orbit, pan);
+//! - [`scene`]: the [`render::Scene`] of a frame — robot visuals placed by forward kinematics,
+//!   the search box (yellow) and target box (green) as in the paper's Figure 5, the target, the
+//!   colliders' boxes on demand;
+//! - [`stats`]: frame-time statistics for benchmarks;
+//! - `web` (wasm32 only): the page — canvas, plain HTML controls, the `window.reachlab` API
+//!   (see `web/index.html` and the README for the page, `cargo xtask serve` to run it).
+//!
+//! A native window can reuse [`Playground`] as it is: feed it pointer events in window pixels and
+//! draw [`Playground::scene`] with [`render::Renderer`].
+//!
+//! # Numbers
+//! Kinematics in `f64` (metres, radians); `f32` only where the renderer and the picking maths
+//! need it (scene transforms, camera rays, pixel coordinates).
+//!
+//! # Limitations
+//! - Only the E1 environment (no obstacle) is shown; the scene builder draws an E2 obstacle
+//!   when given one.
+//! - URDF `<mesh>` visuals are not drawn (the six robots have none: boxes and cylinders only);
+//!   non-box colliders are shown by their bounding boxes.
+//! - No collision checks while dragging: the IK verdict says only whether the tool reached the
+//!   target.
+
+pub mod app;
+pub mod drag;
+mod error;
+pub mod follow;
+pub mod scene;
+pub mod stats;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
+
+pub use app::{DEFAULT_ROBOT, Playground, resolve_robot_id, robot_display_name};
+pub use drag::{Cursor, Handle, PointerButton};
+pub use error::PlaygroundError;
+pub use follow::{FollowReport, IkVerdict};
+pub use scene::ViewOptions;

@@ -1,0 +1,331 @@
+//! The playground site: `cargo xtask build-web`, `serve`, `e2e` and `bench-web`.
+//!
+//! Building the site:
+//! 1. `wasm-pack build crates/playground --target web --profile web --mode no-install --no-opt`
+//!    — the workspace's size profile (`opt-level = "s"`, fat LTO, one codegen unit, panic
+//!    abort); `--mode no-install` uses the `wasm-bindgen` CLI on PATH (installed at the exact
+//!    version of the crate) and never downloads anything;
+//! 2. `wasm-opt -Oz` from npm's `binaryen` (`web/package.json`; Debian's wasm-opt 108 breaks
+//!    modules from Rust 1.95), with the wasm features Rust 1.95 emits;
+//! 3. the module, its JS glue and `web/{index.html, main.js, style.css}` into `web/dist/`, every
+//!    URL relative, so the folder works from any static host (GitHub Pages included).
+//!
+//! The wasm is found under cargo's target directory: `CARGO_TARGET_DIR` when set (relative to
+//! the repository root if relative), else `<repo>/target`.
+
+use std::io::{BufRead as _, BufReader, Write as _};
+use std::net::{TcpListener, TcpStream};
+use std::path::{Component, Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{Context as _, Result, bail};
+
+use crate::tools;
+
+/// The page's static files, copied from `web/` into the site.
+const STATIC_FILES: &[&str] = &["index.html", "main.js", "style.css"];
+
+/// The files the page loads (its weight): the wasm module, its JS glue and the static files.
+const PAGE_FILES: &[&str] = &[
+    "playground_bg.wasm",
+    "playground.js",
+    "index.html",
+    "main.js",
+    "style.css",
+];
+
+/// `wasm-opt` settings: smallest size, and the wasm features Rust 1.95's output uses
+/// (`../shared/toolchain.md`).
+const WASM_OPT_ARGS: &[&str] = &[
+    "-Oz",
+    "--enable-bulk-memory",
+    "--enable-nontrapping-float-to-int",
+    "--enable-sign-ext",
+    "--enable-mutable-globals",
+    "--enable-reference-types",
+    "--enable-multivalue",
+];
+
+/// The port `cargo xtask serve` listens on by default.
+pub const DEFAULT_PORT: u16 = 8080;
+
+/// Cargo's target directory: `CARGO_TARGET_DIR` (relative to `root` if relative), else
+/// `<root>/target`.
+pub fn target_dir(root: &Path) -> PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR").filter(|v| !v.is_empty()) {
+        Some(dir) => root.join(dir),
+        None => root.join("target"),
+    }
+}
+
+/// Where the built site goes.
+pub fn site_dir(root: &Path) -> PathBuf {
+    root.join("web/dist")
+}
+
+/// Installs what the site build needs (skipping what is there): the wasm32 target, the
+/// `wasm-bindgen` CLI at the crate's exact version, wasm-pack, npm's binaryen.
+pub fn setup(root: &Path) -> Result<()> {
+    tools::wasm_target()?;
+    tools::wasm_bindgen_cli(&tools::wasm_bindgen_version(root)?)?;
+    tools::wasm_pack()?;
+    tools::npm(&root.join("web"))
+}
+
+/// Builds the site into `web/dist` and prints its weight.
+pub fn build(root: &Path, install: bool) -> Result<PathBuf> {
+    if install {
+        setup(root)?;
+    }
+    let pkg = target_dir(root).join("playground-pkg");
+    tools::run(
+        Command::new("wasm-pack")
+            .args(["build", "crates/playground", "--target", "web"])
+            .args([
+                "--profile",
+                "web",
+                "--mode",
+                "no-install",
+                "--no-opt",
+                "--no-pack",
+            ])
+            .args(["--out-name", "playground", "--out-dir"])
+            .arg(&pkg)
+            .current_dir(root),
+    )?;
+
+    let site = site_dir(root);
+    if site.exists() {
+        std::fs::remove_dir_all(&site).with_context(|| format!("removing {}", site.display()))?;
+    }
+    std::fs::create_dir_all(&site).with_context(|| format!("creating {}", site.display()))?;
+    let wasm_opt = root.join("web/node_modules/.bin/wasm-opt");
+    if !wasm_opt.exists() {
+        bail!(
+            "{} is missing: run `cargo xtask setup` (npm ci in web/)",
+            wasm_opt.display()
+        );
+    }
+    tools::run(
+        Command::new(&wasm_opt)
+            .args(WASM_OPT_ARGS)
+            .arg(pkg.join("playground_bg.wasm"))
+            .arg("-o")
+            .arg(site.join("playground_bg.wasm")),
+    )?;
+    for (from, name) in [
+        (pkg.join("playground.js"), "playground.js"),
+        (pkg.join("playground.d.ts"), "playground.d.ts"),
+    ]
+    .into_iter()
+    .chain(STATIC_FILES.iter().map(|f| (root.join("web").join(f), *f)))
+    {
+        std::fs::copy(&from, site.join(name))
+            .with_context(|| format!("copying {} into the site", from.display()))?;
+    }
+    print_weight(&site)?;
+    Ok(site)
+}
+
+/// Prints each page file's size, raw and gzipped (`gzip -9`, as a static host would serve it).
+fn print_weight(site: &Path) -> Result<()> {
+    let (mut raw_total, mut gzip_total) = (0, 0);
+    eprintln!("page weight ({}):", site.display());
+    for name in PAGE_FILES {
+        let path = site.join(name);
+        let raw = std::fs::metadata(&path)
+            .with_context(|| format!("reading {}", path.display()))?
+            .len();
+        let gzip = gzip_size(&path)?;
+        eprintln!("  {name:<20} {raw:>9} B  {gzip:>8} B gzip");
+        raw_total += raw;
+        gzip_total += gzip;
+    }
+    eprintln!(
+        "  {:<20} {raw_total:>9} B  {gzip_total:>8} B gzip ({:.2} MB gzip; budget 1.5 MB)",
+        "total",
+        gzip_total as f64 / 1e6
+    );
+    Ok(())
+}
+
+fn gzip_size(path: &Path) -> Result<u64> {
+    let out = Command::new("gzip")
+        .args(["-9", "-c"])
+        .arg(path)
+        .output()
+        .context("running gzip")?;
+    if !out.status.success() {
+        bail!("gzip failed on {}", path.display());
+    }
+    Ok(out.stdout.len() as u64)
+}
+
+/// Builds the site and serves it on `http://127.0.0.1:<port>` until interrupted.
+pub fn serve(root: &Path, port: u16, install: bool) -> Result<()> {
+    let site = build(root, install)?;
+    let listener = TcpListener::bind(("127.0.0.1", port))
+        .with_context(|| format!("cannot listen on 127.0.0.1:{port} (is it in use? try --port)"))?;
+    eprintln!(
+        "serving {} on http://127.0.0.1:{port}/ (Ctrl-C stops)",
+        site.display()
+    );
+    for stream in listener.incoming() {
+        let Ok(stream) = stream else { continue };
+        let site = site.clone();
+        std::thread::spawn(move || {
+            if let Err(e) = respond(stream, &site) {
+                eprintln!("request failed: {e:#}");
+            }
+        });
+    }
+    Ok(())
+}
+
+/// Answers one HTTP/1.1 request (GET or HEAD of a file in `site`; the connection closes).
+fn respond(stream: TcpStream, site: &Path) -> Result<()> {
+    let mut reader = BufReader::new(&stream);
+    let mut request = String::new();
+    reader.read_line(&mut request)?;
+    // Skip the headers.
+    let mut line = String::new();
+    while reader.read_line(&mut line)? > 2 {
+        line.clear();
+    }
+    let mut parts = request.split_whitespace();
+    let (method, target) = (parts.next().unwrap_or(""), parts.next().unwrap_or("/"));
+    let (status, content_type, body) = match (method, resolve(site, target)) {
+        ("GET" | "HEAD", Some(path)) => match std::fs::read(&path) {
+            Ok(body) => ("200 OK", content_type(&path), body),
+            Err(_) => ("404 Not Found", "text/plain", b"not found\n".to_vec()),
+        },
+        ("GET" | "HEAD", None) => ("404 Not Found", "text/plain", b"not found\n".to_vec()),
+        _ => (
+            "405 Method Not Allowed",
+            "text/plain",
+            b"only GET and HEAD\n".to_vec(),
+        ),
+    };
+    let mut out = &stream;
+    write!(
+        out,
+        "HTTP/1.1 {status}\r\nContent-Type: {content_type}\r\nContent-Length: {}\r\n\
+         Cache-Control: no-cache\r\nConnection: close\r\n\r\n",
+        body.len()
+    )?;
+    if method != "HEAD" {
+        out.write_all(&body)?;
+    }
+    Ok(())
+}
+
+/// The file a request target names inside `site` (`/` is `index.html`; the query is ignored;
+/// `..` and other escapes are refused).
+fn resolve(site: &Path, target: &str) -> Option<PathBuf> {
+    let path = target.split(['?', '#']).next().unwrap_or("/");
+    let relative = Path::new(path.trim_start_matches('/'));
+    if !relative
+        .components()
+        .all(|c| matches!(c, Component::Normal(_)))
+    {
+        return None;
+    }
+    let file = site.join(relative);
+    let file = if file.is_dir() {
+        file.join("index.html")
+    } else {
+        file
+    };
+    file.is_file().then_some(file)
+}
+
+fn content_type(path: &Path) -> &'static str {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("html") => "text/html; charset=utf-8",
+        Some("js" | "mjs") => "text/javascript; charset=utf-8",
+        Some("css") => "text/css; charset=utf-8",
+        Some("wasm") => "application/wasm",
+        Some("json") => "application/json",
+        Some("png") => "image/png",
+        Some("ts") => "text/plain; charset=utf-8",
+        _ => "application/octet-stream",
+    }
+}
+
+/// The two e2e runs: the Chromium flags each uses live in `tests/e2e/browser.mjs`.
+pub const E2E_BACKENDS: [&str; 2] = ["webgl2", "webgpu"];
+
+/// Runs the end-to-end suite (`node --test`) against the built site, once per backend.
+/// `update_screenshot` lets the WebGL2 run write `docs/screenshot.png`.
+pub fn e2e(root: &Path, install: bool, update_screenshot: bool) -> Result<()> {
+    let e2e = root.join("tests/e2e");
+    if install {
+        tools::npm(&e2e)?;
+    }
+    for backend in E2E_BACKENDS {
+        let mut cmd = Command::new("node");
+        cmd.args(["--test", "--test-concurrency=1", "playground.test.mjs"])
+            .env("REACHLAB_E2E_BACKEND", backend)
+            .env("REACHLAB_SITE_DIR", site_dir(root))
+            .current_dir(&e2e);
+        if update_screenshot && backend == "webgl2" {
+            cmd.env(
+                "REACHLAB_UPDATE_SCREENSHOT",
+                root.join("docs/screenshot.png"),
+            );
+        }
+        tools::run(&mut cmd)?;
+    }
+    Ok(())
+}
+
+/// Prints the page's budgets: weight, first-frame time and frame times on both backends.
+pub fn bench(root: &Path, install: bool) -> Result<()> {
+    let site = build(root, install)?;
+    let e2e = root.join("tests/e2e");
+    if install {
+        tools::npm(&e2e)?;
+    }
+    tools::run(
+        Command::new("node")
+            .arg("bench.mjs")
+            .env("REACHLAB_SITE_DIR", site)
+            .current_dir(e2e),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn requests_resolve_inside_the_site_only() {
+        let site = std::env::temp_dir().join(format!("reachlab-site-{}", std::process::id()));
+        std::fs::create_dir_all(&site).unwrap();
+        std::fs::write(site.join("index.html"), "<!doctype html>").unwrap();
+        std::fs::write(site.join("playground_bg.wasm"), b"\0asm").unwrap();
+        assert_eq!(resolve(&site, "/"), Some(site.join("index.html")));
+        assert_eq!(resolve(&site, "/?robot=ur3"), Some(site.join("index.html")));
+        assert_eq!(
+            resolve(&site, "/playground_bg.wasm"),
+            Some(site.join("playground_bg.wasm"))
+        );
+        assert_eq!(resolve(&site, "/../Cargo.toml"), None);
+        assert_eq!(resolve(&site, "/missing.js"), None);
+        assert_eq!(
+            content_type(&site.join("playground_bg.wasm")),
+            "application/wasm"
+        );
+        std::fs::remove_dir_all(&site).unwrap();
+    }
+
+    #[test]
+    fn target_dir_defaults_under_the_root() {
+        let root = Path::new("/repo");
+        let dir = target_dir(root);
+        match std::env::var_os("CARGO_TARGET_DIR") {
+            Some(v) if !v.is_empty() => assert_eq!(dir, root.join(v)),
+            _ => assert_eq!(dir, root.join("target")),
+        }
+    }
+}
