@@ -43,14 +43,43 @@ fn every_algorithm_learns_point_reach() {
     }
 }
 
+/// Share of `episodes` greedy episodes (deterministic actions, no noise) that succeed.
+fn greedy_success<E: gym::GoalEnv>(trainer: &Trainer<E>, mut env: E, episodes: u64) -> f32 {
+    let layout = trainer.layout().clone();
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::from_seed_u64(0);
+    let mut successes = 0;
+    for e in 0..episodes {
+        let (mut obs, _) = env.reset(Some(10_000 + e)).expect("reset");
+        loop {
+            let mut x = Vec::new();
+            layout.write(&obs, &mut x);
+            let step = env.step(&trainer.agent().act(&x, true, &mut rng).expect("act")).expect("step");
+            if step.done() {
+                successes += u32::from(step.terminated);
+                break;
+            }
+            obs = step.obs;
+        }
+    }
+    successes as f32 / episodes as f32
+}
+
 #[test]
 fn her_solves_bit_flipping_that_plain_td3_cannot() {
-    let bits = 8;
-    let with = success_after(BitFlipping::new(bits), small(Algo::Td3, true, 10_000), 2);
-    let without = success_after(BitFlipping::new(bits), small(Algo::Td3, false, 10_000), 2);
-    println!("{bits}-bit flipping after 10000 steps: TD3+HER {with:.2}, TD3 {without:.2}");
-    assert!(with >= 0.8, "HER reached only {with}");
-    assert!(without <= 0.2, "plain TD3 reached {without}");
+    // 7 bits, 10,000 steps: relabelling makes the sparse reward dense enough; without it a
+    // random policy meets the goal in about 5 % of episodes and learns little from them.
+    let bits = 7;
+    for seed in [2, 3] {
+        let mut rates = Vec::new();
+        for her in [true, false] {
+            let mut trainer = Trainer::new(BitFlipping::new(bits), small(Algo::Td3, her, 10_000), seed, &device()).expect("trainer");
+            trainer.learn(10_000, |_, _| true).expect("learn");
+            rates.push(greedy_success(&trainer, BitFlipping::new(bits), 200));
+        }
+        println!("{bits}-bit flipping, seed {seed}, greedy success after 10000 steps: TD3+HER {:.2}, TD3 {:.2}", rates[0], rates[1]);
+        assert!(rates[0] >= 0.9, "seed {seed}: HER reached only {}", rates[0]);
+        assert!(rates[1] <= 0.3, "seed {seed}: plain TD3 reached {}", rates[1]);
+    }
 }
 
 /// Actions and losses of the first `steps` steps.

@@ -1,6 +1,7 @@
 //! reachlab's trainer, as a library behind the `train` binary: run settings, the training loop
 //! with its run directory, the paper's evaluation recipe, export to `pretrained/`, plots.
 
+pub mod bench;
 pub mod evaluate;
 pub mod metrics;
 pub mod paper;

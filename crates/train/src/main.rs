@@ -7,6 +7,7 @@
 //! cargo run -p train --release -- eval --log progress.csv --env e1 [--json]
 //! cargo run -p train --release -- export <run dir> [--out pretrained/<robot>/<env>/<algo>]
 //! cargo run -p train --release -- plot <run dir> [--out curve.svg]
+//! cargo run -p train --release -- bench [--quick]
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -110,6 +111,13 @@ enum Command {
         /// Seed of the first target.
         #[arg(long, default_value_t = 1000)]
         seed: u64,
+    },
+    /// Benchmark figures of the learning side (ms per update next to this machine's matmul
+    /// throughput, training throughput, wall time to a 0.98 success rate).
+    Bench {
+        /// A short run (3,000 steps) instead of training until the threshold.
+        #[arg(long)]
+        quick: bool,
     },
     /// Success-rate curve of a run as SVG (the paper's curve overlaid when available).
     Plot {
@@ -256,6 +264,7 @@ fn main() -> Result<()> {
             println!("exported to {}", out.display());
             println!("{}", serde_json::to_string_pretty(&serde_json::json!({"random_targets": figures, "training_log": log}))?);
         }
+        Some(Command::Bench { quick }) => train::bench::run(quick)?,
         Some(Command::Plot { run_dir, out }) => {
             let svg = train::plot_run(&run_dir)?;
             let out = out.unwrap_or_else(|| run_dir.join("success_rate.svg"));
