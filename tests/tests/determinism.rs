@@ -44,7 +44,7 @@ fn ik_walk() -> u64 {
     print.0
 }
 
-const IK_WALK: u64 = 0x2c72_ed83_7726_6c85;
+const IK_WALK: u64 = 0x97c9_f973_e96a_5181;
 
 #[wasm_bindgen_test(unsupported = test)]
 fn ik_walk_is_bit_identical_across_runs_and_targets() {
@@ -93,7 +93,7 @@ fn env_rollouts() -> u64 {
     print.0
 }
 
-const ENV_ROLLOUTS: u64 = 0xd965_1e01_435c_4dbe;
+const ENV_ROLLOUTS: u64 = 0xcb3b_8536_94ff_dd87;
 
 #[wasm_bindgen_test(unsupported = test)]
 fn env_rollouts_are_bit_identical_across_runs_and_targets() {

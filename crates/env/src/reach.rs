@@ -493,12 +493,18 @@ impl ReachEnv {
     /// # Errors
     /// `q` unusable for the robot.
     pub fn evaluate_command(&mut self, q: &[f64], command: [f32; 3]) -> Result<(Vec<f64>, IkVerdict), EnvError> {
+        let (solution, verdict) = self.solve_command(q, command)?;
+        Ok((solution.theta, verdict))
+    }
+
+    /// [`ReachEnv::evaluate_command`], keeping the solver's result (its tool pose) and leaving
+    /// the joint frames at the result in `self.frames`.
+    fn solve_command(&mut self, q: &[f64], command: [f32; 3]) -> Result<(ik::IkSolution, IkVerdict), EnvError> {
         let target = DAffine3 {
             matrix3: self.target_rotation,
             translation: f64x3(command),
         };
-        let solution = ik::solve(&self.package.robot, &target, q, &self.config.ik)?;
-        self.package.robot.frames_into(&solution.theta, &mut self.frames)?;
+        let solution = ik::solve_with_frames(&self.package.robot, &target, q, &self.config.ik, &mut self.frames)?;
         self.model
             .place_frames(&self.package.robot.base(), &self.frames, &mut self.placement);
         let self_collision = self.model.self_collision(&self.placement)?;
@@ -516,7 +522,7 @@ impl ReachEnv {
             accepted: passed && !obstacle_collision,
             iterations: solution.iterations,
         };
-        Ok((solution.theta, verdict))
+        Ok((solution, verdict))
     }
 
     /// The first collision along the joint trajectory from `from` to `to`, if any.
@@ -570,24 +576,25 @@ impl ReachEnv {
         let mut verdict = None;
         let mut cause = if inside {
             let before = self.q.clone();
-            let (theta, mut v) = self.evaluate_command(&before, command)?;
+            let (solution, mut v) = self.solve_command(&before, command)?;
             if v.accepted && self.config.swept_collision_check {
-                v.swept_collision = self.swept_collision(&before, &theta)?;
+                v.swept_collision = self.swept_collision(&before, &solution.theta)?;
                 v.accepted = v.swept_collision.is_none();
+                // The swept check used the frame buffer; restore the result's frames.
+                self.package.robot.frames_into(&solution.theta, &mut self.frames)?;
             }
             verdict = Some(v);
             if v.accepted || !self.config.keep_state_on_rejection {
-                // The paper's code drives to the IK result even when it refused it.
-                let ee = self.package.robot.frames_into(&theta, &mut self.frames)?;
-                let jacobian = self.package.robot.jacobian_from_frames(&self.frames, &ee)?;
-                let qd: Vec<f64> = theta
-                    .iter()
-                    .zip(&before)
-                    .map(|(t, b)| self.velocity_gain * (t - b))
-                    .collect();
-                self.v = f32x3(jacobian.linear_velocity(&qd));
-                self.p = f32x3(ee.translation);
-                self.q = theta;
+                // The paper's code drives to the IK result even when it refused it. The solver
+                // left the result's joint frames in `self.frames`.
+                let jacobian = self.package.robot.jacobian_from_frames(&self.frames, &solution.ee)?;
+                let mut qd = [0.0; MAX_DOF];
+                for ((d, t), b) in qd.iter_mut().zip(&solution.theta).zip(&before) {
+                    *d = self.velocity_gain * (t - b);
+                }
+                self.v = f32x3(jacobian.linear_velocity(&qd[..before.len()]));
+                self.p = f32x3(solution.ee.translation);
+                self.q = solution.theta;
             } else {
                 self.v = [0.0; 3];
             }

@@ -99,6 +99,8 @@ impl IkConfig {
 pub struct IkSolution {
     /// Final joint values (the iterate after the last update when not converged).
     pub theta: Vec<f64>,
+    /// World pose of the tool at `theta`.
+    pub ee: DAffine3,
     /// Every waypoint reached the tolerance (RoLE's `successful`). Says nothing about
     /// singularity or collisions.
     pub converged: bool,
@@ -131,6 +133,30 @@ pub fn solve(
     theta0: &[f64],
     config: &IkConfig,
 ) -> Result<IkSolution, KinematicsError> {
+    let mut frames = [DAffine3::IDENTITY; MAX_DOF];
+    solve_with_frames(robot, target, theta0, config, &mut frames)
+}
+
+/// [`solve`], also writing the world poses of the joint frames at the result into
+/// `frames[..dof]` (the solver has them anyway; callers that place colliders or need the Jacobian
+/// at the result save a forward-kinematics pass).
+///
+/// # Errors
+/// As [`solve`], and [`KinematicsError::DimensionMismatch`] when `frames` is shorter than the
+/// robot's dof.
+pub fn solve_with_frames(
+    robot: &Robot,
+    target: &DAffine3,
+    theta0: &[f64],
+    config: &IkConfig,
+    frames: &mut [DAffine3],
+) -> Result<IkSolution, KinematicsError> {
+    if frames.len() < robot.dof() {
+        return Err(KinematicsError::DimensionMismatch {
+            expected: robot.dof(),
+            got: frames.len(),
+        });
+    }
     config.validate()?;
     robot.check_joint_vector(theta0)?;
     for (joint, &value) in robot.joints().iter().zip(theta0) {
@@ -153,8 +179,7 @@ pub fn solve(
     let mut q = [0.0; MAX_DOF];
     q[..n].copy_from_slice(theta0);
     let mut q_prev = q;
-    let mut frames = [DAffine3::IDENTITY; MAX_DOF];
-    let mut ee = robot.frames_unchecked(&q[..n], &mut frames);
+    let mut ee = robot.frames_unchecked(&q[..n], frames);
 
     let p0 = ee.translation;
     let p1 = target.translation;
@@ -218,7 +243,7 @@ pub fn solve(
                     q[i] = q_prev[i];
                 }
             }
-            ee = robot.frames_unchecked(&q[..n], &mut frames);
+            ee = robot.frames_unchecked(&q[..n], frames);
         }
         iterations += exit_index as u32;
         if !reached {
@@ -236,6 +261,7 @@ pub fn solve(
     let near_singular = min_singular_value_at_most(jacobian.columns(), config.singular_threshold);
     Ok(IkSolution {
         theta: q[..n].to_vec(),
+        ee,
         converged,
         iterations,
         evaluations,

@@ -17,9 +17,14 @@ impl NormalEquations {
         }
     }
 
-    /// Solves `(JᵀJ + λI) x = Jᵀe` for the `n` columns of `j` (each `[f64; 6]`) by Cholesky.
+    /// Solves `(JᵀJ + λI) x = Jᵀe` for the `n` columns of `j` (each `[f64; 6]`) by an `LDLᵀ`
+    /// factorisation.
     /// `λ > 0` keeps the matrix positive definite. Returns `None` if the factorisation breaks
     /// down (only possible with non-finite input).
+    ///
+    /// Chains of up to 8 joints take a version compiled for their exact size (the loops unroll
+    /// and lose their bounds checks: the LM solve is a third of an IK call otherwise); the
+    /// arithmetic is the same, in the same order, so the results are bit-identical.
     pub(crate) fn solve(
         &mut self,
         j: &[[f64; 6]],
@@ -27,6 +32,24 @@ impl NormalEquations {
         lambda: f64,
         x: &mut [f64; MAX_DOF],
     ) -> Option<()> {
+        macro_rules! fixed {
+            ($($n:literal)*) => {
+                match j.len() {
+                    $($n => {
+                        let j: &[[f64; 6]; $n] = j.try_into().ok()?;
+                        let solution = solve_fixed::<$n>(j, e, lambda)?;
+                        x[..$n].copy_from_slice(&solution);
+                        return Some(());
+                    })*
+                    _ => {}
+                }
+            };
+        }
+        fixed!(1 2 3 4 5 6 7 8);
+        self.solve_any(j, e, lambda, x)
+    }
+
+    fn solve_any(&mut self, j: &[[f64; 6]], e: &[f64; 6], lambda: f64, x: &mut [f64; MAX_DOF]) -> Option<()> {
         let n = j.len();
         let (a, b) = (&mut self.a, &mut self.b);
         for r in 0..n {
@@ -44,26 +67,112 @@ impl NormalEquations {
             }
             b[r] = s;
         }
-        if !cholesky_in_place(a, n) {
-            return None;
+        let mut inv_d = [0.0f64; MAX_DOF];
+        // A = L D Lᵀ in place: L (unit) below the diagonal, D on it.
+        for c in 0..n {
+            let mut d = a[c][c];
+            for k in 0..c {
+                d -= a[c][k] * a[c][k] * a[k][k];
+            }
+            if !(d > 0.0) {
+                return None;
+            }
+            a[c][c] = d;
+            inv_d[c] = 1.0 / d;
+            for r in c + 1..n {
+                let mut s = a[r][c];
+                for k in 0..c {
+                    s -= a[r][k] * a[c][k] * a[k][k];
+                }
+                a[r][c] = s * inv_d[c];
+            }
         }
-        // L y = b, then Lᵀ x = y.
+        // L y = b; z = D⁻¹ y; Lᵀ x = z.
         for r in 0..n {
             let mut s = b[r];
             for k in 0..r {
                 s -= a[r][k] * x[k];
             }
-            x[r] = s / a[r][r];
+            x[r] = s;
+        }
+        for r in 0..n {
+            x[r] *= inv_d[r];
         }
         for r in (0..n).rev() {
             let mut s = x[r];
             for k in r + 1..n {
                 s -= a[k][r] * x[k];
             }
-            x[r] = s / a[r][r];
+            x[r] = s;
         }
         Some(())
     }
+}
+
+/// [`NormalEquations::solve`] for exactly `N` joints: the same arithmetic as the general
+/// version, in the same order.
+fn solve_fixed<const N: usize>(j: &[[f64; 6]; N], e: &[f64; 6], lambda: f64) -> Option<[f64; N]> {
+    let mut a = [[0.0f64; N]; N];
+    let mut b = [0.0f64; N];
+    // JᵀJ a row at a time with one accumulator per column: every entry still sums over k in
+    // ascending order from 0 (so the bits equal the general version's), but the columns are
+    // independent and vectorise.
+    for r in 0..N {
+        let mut row = [0.0f64; N];
+        for k in 0..6 {
+            let jr = j[r][k];
+            for (acc, jc) in row.iter_mut().zip(j) {
+                *acc += jr * jc[k];
+            }
+        }
+        a[r][..=r].copy_from_slice(&row[..=r]);
+        a[r][r] += lambda;
+        let mut s = 0.0;
+        for k in 0..6 {
+            s += j[r][k] * e[k];
+        }
+        b[r] = s;
+    }
+    // LDLᵀ: one division per column, no square roots (the factorisation's dependency chain of
+    // divisions and roots was most of an LM update's time).
+    let mut inv_d = [0.0f64; N];
+    for c in 0..N {
+        let mut d = a[c][c];
+        for k in 0..c {
+            d -= a[c][k] * a[c][k] * a[k][k];
+        }
+        if !(d > 0.0) {
+            return None;
+        }
+        a[c][c] = d;
+        inv_d[c] = 1.0 / d;
+        for r in c + 1..N {
+            let mut s = a[r][c];
+            for k in 0..c {
+                s -= a[r][k] * a[c][k] * a[k][k];
+            }
+            a[r][c] = s * inv_d[c];
+        }
+    }
+    let mut x = [0.0f64; N];
+    for r in 0..N {
+        let mut s = b[r];
+        for k in 0..r {
+            s -= a[r][k] * x[k];
+        }
+        x[r] = s;
+    }
+    for r in 0..N {
+        x[r] *= inv_d[r];
+    }
+    for r in (0..N).rev() {
+        let mut s = x[r];
+        for k in r + 1..N {
+            s -= a[k][r] * x[k];
+        }
+        x[r] = s;
+    }
+    Some(x)
 }
 
 /// Lower-triangular Cholesky factor of the leading `n × n` block, in place. `false` when the
@@ -206,6 +315,29 @@ mod tests {
         NormalEquations::new().solve(&j, &e, 1.0, &mut x).unwrap();
         for (got, want) in x[..3].iter().zip([1.0, 2.0, 3.0]) {
             assert!((got - want).abs() < 1e-15, "{got} vs {want}");
+        }
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn fixed_size_solves_equal_the_general_one_bit_for_bit() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut ne = NormalEquations::new();
+        for n in 1..=9 {
+            for _ in 0..200 {
+                let j: Vec<[f64; 6]> = (0..n).map(|_| core::array::from_fn(|_| next())).collect();
+                let e: [f64; 6] = core::array::from_fn(|_| next());
+                let lambda = 1e-4 + next().abs();
+                let (mut fixed, mut any) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+                ne.solve(&j, &e, lambda, &mut fixed).unwrap();
+                ne.solve_any(&j, &e, lambda, &mut any).unwrap();
+                assert_eq!(fixed.map(f64::to_bits), any.map(f64::to_bits), "n = {n}");
+            }
         }
     }
 
