@@ -42,7 +42,8 @@ pub fn reference_dir() -> String {
     }
     #[cfg(not(target_arch = "wasm32"))]
     {
-        std::env::var("REACHLAB_REFERENCE_DIR").unwrap_or_else(|_| generated::DEFAULT_DIR.to_owned())
+        std::env::var("REACHLAB_REFERENCE_DIR")
+            .unwrap_or_else(|_| generated::DEFAULT_DIR.to_owned())
     }
 }
 
@@ -92,7 +93,10 @@ pub fn f64s(v: &Value) -> Vec<f64> {
     v.as_array()
         .unwrap_or_else(|| panic!("expected an array, got {v}"))
         .iter()
-        .map(|x| x.as_f64().unwrap_or_else(|| panic!("expected a number, got {x}")))
+        .map(|x| {
+            x.as_f64()
+                .unwrap_or_else(|| panic!("expected a number, got {x}"))
+        })
         .collect()
 }
 
@@ -123,7 +127,11 @@ pub fn affine(v: &Value) -> kinematics::glam::DAffine3 {
 pub fn affine_diff(a: &kinematics::glam::DAffine3, b: &kinematics::glam::DAffine3) -> f64 {
     let ma = a.matrix3.to_cols_array();
     let mb = b.matrix3.to_cols_array();
-    let rot = ma.iter().zip(&mb).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let rot = ma
+        .iter()
+        .zip(&mb)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
     rot.max((a.translation - b.translation).abs().max_element())
 }
 

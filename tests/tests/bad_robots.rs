@@ -129,7 +129,15 @@ fn spec_missing_a_joint() {
 fn spec_with_an_empty_search_box() {
     let e = spec_error(corpus!("spec_empty_search_box.toml"));
     assert!(
-        matches!(e, SpecError::EmptyBox { env: EnvId::E1, which: "search_box", axis: 'y', .. }),
+        matches!(
+            e,
+            SpecError::EmptyBox {
+                env: EnvId::E1,
+                which: "search_box",
+                axis: 'y',
+                ..
+            }
+        ),
         "{e:?}"
     );
 }
@@ -146,7 +154,10 @@ fn spec_home_out_of_limits() {
 #[wasm_bindgen_test(unsupported = test)]
 fn spec_target_box_outside_search_box() {
     let e = spec_error(corpus!("spec_target_outside.toml"));
-    assert!(matches!(e, SpecError::TargetBoxOutsideSearchBox { env: EnvId::E1 }), "{e:?}");
+    assert!(
+        matches!(e, SpecError::TargetBoxOutsideSearchBox { env: EnvId::E1 }),
+        "{e:?}"
+    );
 }
 
 #[wasm_bindgen_test(unsupported = test)]

@@ -20,7 +20,13 @@ fn self_and_obstacle_verdicts_agree_with_the_paper_on_every_case() {
     for (id, entry) in entries(&doc["robots"]) {
         let package = robots::builtin(id).unwrap_or_else(|e| panic!("{id}: {e}"));
         let model = CollisionModel::from_package(&package).expect("model");
-        let obstacle = package.spec.env(EnvId::E2).expect("e2").obstacle.expect("obstacle").aabb();
+        let obstacle = package
+            .spec
+            .env(EnvId::E2)
+            .expect("e2")
+            .obstacle
+            .expect("obstacle")
+            .aabb();
         // The paper's collider order (indices in the file) → our collider indices, by name.
         let paper_names: Vec<&str> = robots_doc["robots"][id.as_str()]["colliders"]
             .as_array()
@@ -30,12 +36,20 @@ fn self_and_obstacle_verdicts_agree_with_the_paper_on_every_case() {
             .collect();
         let ours: Vec<usize> = paper_names
             .iter()
-            .map(|n| package.robot.collider_index(n).unwrap_or_else(|| panic!("{id}: {n}")))
+            .map(|n| {
+                package
+                    .robot
+                    .collider_index(n)
+                    .unwrap_or_else(|| panic!("{id}: {n}"))
+            })
             .collect();
         // The obstacle box the paper registers equals the spec's.
         let aabb = &entry["e2_obstacle_aabb"];
         let size = DVec3::from_slice(&f64s(&aabb["size"]));
-        assert!((size - obstacle.size()).abs().max_element() < 1e-15, "{id}: obstacle size");
+        assert!(
+            (size - obstacle.size()).abs().max_element() < 1e-15,
+            "{id}: obstacle size"
+        );
 
         let cases = entry["cases"].as_array().expect("cases");
         assert!(!cases.is_empty());
@@ -44,7 +58,9 @@ fn self_and_obstacle_verdicts_agree_with_the_paper_on_every_case() {
         let mut borderline = Vec::new();
         for (n, case) in cases.iter().enumerate() {
             let theta = f64s(&case["theta"]);
-            model.place(&package.robot, &theta, &mut placement).expect("place");
+            model
+                .place(&package.robot, &theta, &mut placement)
+                .expect("place");
 
             let self_collision = model.self_collision(&placement).expect("self");
             let expected_self = case["self_collision"].as_bool().expect("self_collision");
@@ -61,7 +77,10 @@ fn self_and_obstacle_verdicts_agree_with_the_paper_on_every_case() {
                 .expect("colliding_pairs")
                 .iter()
                 .map(|p| {
-                    let (i, j) = (ours[p[0].as_u64().expect("i") as usize], ours[p[1].as_u64().expect("j") as usize]);
+                    let (i, j) = (
+                        ours[p[0].as_u64().expect("i") as usize],
+                        ours[p[1].as_u64().expect("j") as usize],
+                    );
                     (i.min(j), i.max(j))
                 })
                 .collect();
@@ -70,29 +89,56 @@ fn self_and_obstacle_verdicts_agree_with_the_paper_on_every_case() {
             // A pair may differ only where it is within 1e-4 m of touching (the reference
             // README's tolerance: the paper's IRB 14000 frames are not exactly rotations, and it
             // takes separating axes from the raw matrix columns).
-            for pair in pairs.iter().filter(|p| !expected_pairs.contains(p)).chain(
-                expected_pairs.iter().filter(|p| !pairs.contains(p)),
-            ) {
+            for pair in pairs
+                .iter()
+                .filter(|p| !expected_pairs.contains(p))
+                .chain(expected_pairs.iter().filter(|p| !pairs.contains(p)))
+            {
                 let gap = model.signed_gap(&placement, pair.0, pair.1).expect("gap");
-                assert!(gap.abs() < 1e-4, "{id} case {n}: pair {pair:?} differs with gap {gap:e} m");
+                assert!(
+                    gap.abs() < 1e-4,
+                    "{id} case {n}: pair {pair:?} differs with gap {gap:e} m"
+                );
                 borderline.push(format!("case {n} pair {pair:?} gap {gap:.1e} m"));
             }
             // The verdict is the pairs' disjunction, so it can only differ through a pair that
             // was just shown to be borderline; count such cases, expect none in practice.
             if self_collision != expected_self {
-                borderline.push(format!("case {n}: self-collision verdict (borderline pair)"));
+                borderline.push(format!(
+                    "case {n}: self-collision verdict (borderline pair)"
+                ));
             }
             assert_eq!(self_collision, !pairs.is_empty());
 
-            let obstacle_hit = model.obstacle_collision(&placement, &obstacle).expect("obstacle");
-            let expected = case["e2_external_collision"].as_bool().expect("e2_external_collision");
+            let obstacle_hit = model
+                .obstacle_collision(&placement, &obstacle)
+                .expect("obstacle");
+            let expected = case["e2_external_collision"]
+                .as_bool()
+                .expect("e2_external_collision");
             n_obstacle += usize::from(expected);
-            let contacts = model.obstacle_contacts(&placement, &obstacle).expect("contacts");
-            for (k, flag) in case["e2_external_info"].as_array().expect("info").iter().enumerate() {
+            let contacts = model
+                .obstacle_contacts(&placement, &obstacle)
+                .expect("contacts");
+            for (k, flag) in case["e2_external_info"]
+                .as_array()
+                .expect("info")
+                .iter()
+                .enumerate()
+            {
                 if contacts[ours[k]] != flag.as_bool().expect("flag") {
-                    let gap = model.obstacle_gap(&placement, ours[k], &obstacle).expect("gap");
-                    assert!(gap.abs() < 1e-4, "{id} case {n}: collider {} vs obstacle differs with gap {gap:e} m", paper_names[k]);
-                    borderline.push(format!("case {n} {} vs obstacle gap {gap:.1e} m", paper_names[k]));
+                    let gap = model
+                        .obstacle_gap(&placement, ours[k], &obstacle)
+                        .expect("gap");
+                    assert!(
+                        gap.abs() < 1e-4,
+                        "{id} case {n}: collider {} vs obstacle differs with gap {gap:e} m",
+                        paper_names[k]
+                    );
+                    borderline.push(format!(
+                        "case {n} {} vs obstacle gap {gap:.1e} m",
+                        paper_names[k]
+                    ));
                 }
             }
             if obstacle_hit != expected {
@@ -105,8 +151,16 @@ fn self_and_obstacle_verdicts_agree_with_the_paper_on_every_case() {
                     for (v, r) in ours_v.iter().zip(matrix(box_vertices)) {
                         let d = (*v - DVec3::from_slice(&r)).abs().max_element();
                         max_vertex_err = max_vertex_err.max(d);
-                        let tol = if id.starts_with("abb_irb_14000") { 5e-5 } else { 1e-9 };
-                        assert!(d <= tol, "{id} case {n} collider {}: vertex off by {d:e}", paper_names[k]);
+                        let tol = if id.starts_with("abb_irb_14000") {
+                            5e-5
+                        } else {
+                            1e-9
+                        };
+                        assert!(
+                            d <= tol,
+                            "{id} case {n} collider {}: vertex off by {d:e}",
+                            paper_names[k]
+                        );
                     }
                 }
             }

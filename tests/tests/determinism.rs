@@ -50,7 +50,10 @@ const IK_WALK: u64 = 0x97c9_f973_e96a_5181;
 fn ik_walk_is_bit_identical_across_runs_and_targets() {
     let first = ik_walk();
     assert_eq!(first, ik_walk(), "two runs in one process differ");
-    assert_eq!(first, IK_WALK, "IK walk fingerprint {first:#018x} differs from the golden value");
+    assert_eq!(
+        first, IK_WALK,
+        "IK walk fingerprint {first:#018x} differs from the golden value"
+    );
 }
 
 /// Seeded random-action rollouts of every robot × env, fingerprinted step by step.
@@ -63,7 +66,12 @@ fn env_rollouts() -> u64 {
             let mut env = ReachEnv::builtin(id, ReachConfig::paper(env_id)).expect("env");
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
             let (obs, _) = env.reset(Some(11)).expect("reset");
-            print.extend(&obs.desired_goal.iter().map(|&v| f64::from(v)).collect::<Vec<_>>());
+            print.extend(
+                &obs.desired_goal
+                    .iter()
+                    .map(|&v| f64::from(v))
+                    .collect::<Vec<_>>(),
+            );
             for _ in 0..1000 {
                 // Half steered toward the target, half random, so episodes also succeed.
                 let p = env.achieved();
@@ -82,7 +90,9 @@ fn env_rollouts() -> u64 {
                     print.add(f64::from(*v));
                 }
                 print.add(f64::from(step.reward));
-                print.add(f64::from(u8::from(step.terminated) + 2 * u8::from(step.truncated)));
+                print.add(f64::from(
+                    u8::from(step.terminated) + 2 * u8::from(step.truncated),
+                ));
                 print.extend(env.joints());
                 if step.done() {
                     env.reset(None).expect("reset");
@@ -99,5 +109,8 @@ const ENV_ROLLOUTS: u64 = 0xcb3b_8536_94ff_dd87;
 fn env_rollouts_are_bit_identical_across_runs_and_targets() {
     let first = env_rollouts();
     assert_eq!(first, env_rollouts(), "two runs in one process differ");
-    assert_eq!(first, ENV_ROLLOUTS, "env rollout fingerprint {first:#018x} differs from the golden value");
+    assert_eq!(
+        first, ENV_ROLLOUTS,
+        "env rollout fingerprint {first:#018x} differs from the golden value"
+    );
 }

@@ -15,7 +15,9 @@ use wasm_bindgen_test::wasm_bindgen_test;
 const STEPS_PER_ENV: usize = 100_000;
 
 fn all_envs() -> impl Iterator<Item = (&'static str, EnvId)> {
-    robots::BUILTIN.into_iter().flat_map(|id| [(id, EnvId::E1), (id, EnvId::E2)])
+    robots::BUILTIN
+        .into_iter()
+        .flat_map(|id| [(id, EnvId::E1), (id, EnvId::E2)])
 }
 
 #[wasm_bindgen_test(unsupported = test)]
@@ -30,12 +32,25 @@ fn spaces_and_reset_observations_are_consistent() {
         let (obs, info) = GoalEnv::reset(&mut env, Some(3)).expect("reset");
         assert_eq!(obs.observation.len(), 6);
         assert_eq!(obs.achieved_goal, obs.observation[..3].to_vec());
-        assert_eq!(&obs.observation[3..], &[0.0; 3], "velocity is zero after reset");
+        assert_eq!(
+            &obs.observation[3..],
+            &[0.0; 3],
+            "velocity is zero after reset"
+        );
         // The declared bounds hold for this task (positions below 1 m).
-        assert!(spaces.goal.contains(&obs.achieved_goal) && spaces.goal.contains(&obs.desired_goal));
+        assert!(
+            spaces.goal.contains(&obs.achieved_goal) && spaces.goal.contains(&obs.desired_goal)
+        );
         let spec = env.spec();
-        let desired = DVec3::new(obs.desired_goal[0].into(), obs.desired_goal[1].into(), obs.desired_goal[2].into());
-        assert!(spec.target_box.contains(desired), "{id} {env_id}: target outside the target box");
+        let desired = DVec3::new(
+            obs.desired_goal[0].into(),
+            obs.desired_goal[1].into(),
+            obs.desired_goal[2].into(),
+        );
+        assert!(
+            spec.target_box.contains(desired),
+            "{id} {env_id}: target outside the target box"
+        );
         assert_eq!(info.is_success, info.position_error < 0.01);
     }
 }
@@ -49,7 +64,10 @@ fn reset_is_reproducible_and_seeds_differ() {
         let (ob, _) = b.reset(Some(42)).expect("reset");
         assert_eq!(oa, ob);
         // Unseeded resets continue the stream identically too.
-        assert_eq!(a.reset(None).expect("reset").0, b.reset(None).expect("reset").0);
+        assert_eq!(
+            a.reset(None).expect("reset").0,
+            b.reset(None).expect("reset").0
+        );
         let (oc, _) = b.reset(Some(43)).expect("reset");
         assert_ne!(oa.desired_goal, oc.desired_goal);
     }
@@ -60,23 +78,43 @@ fn bad_input_is_refused_and_leaves_the_state_untouched() {
     let mut env = ReachEnv::builtin("ur3", ReachConfig::paper(EnvId::E2)).expect("env");
     env.reset(Some(1)).expect("reset");
     let before = env.state();
-    for bad in [&[f32::NAN, 0.0, 0.0][..], &[0.0, f32::INFINITY, 0.0], &[0.0, 0.0], &[0.0; 4]] {
-        assert!(matches!(env.step(bad), Err(EnvError::InvalidAction { .. })), "{bad:?}");
+    for bad in [
+        &[f32::NAN, 0.0, 0.0][..],
+        &[0.0, f32::INFINITY, 0.0],
+        &[0.0, 0.0],
+        &[0.0; 4],
+    ] {
+        assert!(
+            matches!(env.step(bad), Err(EnvError::InvalidAction { .. })),
+            "{bad:?}"
+        );
         assert_eq!(env.state(), before);
     }
     assert!(matches!(
         GoalEnv::step(&mut env, &[f32::NAN, 0.0, 0.0]),
         Err(gym::GymError::InvalidAction { .. })
     ));
-    assert!(matches!(env.set_target([5.0, 0.0, 0.0]), Err(EnvError::OutsideAllowedRegion { what: "target", .. })));
-    assert!(matches!(env.set_target([f32::NAN, 0.0, 0.0]), Err(EnvError::OutsideAllowedRegion { .. })));
+    assert!(matches!(
+        env.set_target([5.0, 0.0, 0.0]),
+        Err(EnvError::OutsideAllowedRegion { what: "target", .. })
+    ));
+    assert!(matches!(
+        env.set_target([f32::NAN, 0.0, 0.0]),
+        Err(EnvError::OutsideAllowedRegion { .. })
+    ));
     assert!(matches!(
         env.set_obstacle_centre([0.0, 0.0, -1.0]),
-        Err(EnvError::OutsideAllowedRegion { what: "obstacle", .. })
+        Err(EnvError::OutsideAllowedRegion {
+            what: "obstacle",
+            ..
+        })
     ));
     assert_eq!(env.state(), before);
     let mut e1 = ReachEnv::builtin("ur3", ReachConfig::paper(EnvId::E1)).expect("env");
-    assert!(matches!(e1.set_obstacle_centre([0.3, 0.0, 0.1]), Err(EnvError::NoObstacle)));
+    assert!(matches!(
+        e1.set_obstacle_centre([0.3, 0.0, 0.1]),
+        Err(EnvError::NoObstacle)
+    ));
     // Actions beyond [-1, 1] are clipped, not refused.
     let mut clipped = env.clone();
     let big = clipped.step(&[5.0, -7.0, 0.0]).expect("step");
@@ -95,8 +133,14 @@ fn bad_input_is_refused_and_leaves_the_state_untouched() {
         action_step_factor: f32::NAN,
         ..ReachConfig::paper(EnvId::E1)
     };
-    assert!(matches!(ReachEnv::builtin("ur3", bad), Err(EnvError::InvalidConfig { .. })));
-    assert!(matches!(ReachEnv::builtin("kuka", ReachConfig::paper(EnvId::E1)), Err(EnvError::Spec(_))));
+    assert!(matches!(
+        ReachEnv::builtin("ur3", bad),
+        Err(EnvError::InvalidConfig { .. })
+    ));
+    assert!(matches!(
+        ReachEnv::builtin("kuka", ReachConfig::paper(EnvId::E1)),
+        Err(EnvError::Spec(_))
+    ));
 }
 
 #[wasm_bindgen_test(unsupported = test)]
@@ -111,20 +155,43 @@ fn random_steps_keep_every_invariant() {
         let mut causes = std::collections::BTreeMap::<&str, usize>::new();
         let mut steps_in_episode = 0;
         for _ in 0..STEPS_PER_ENV {
-            let a = [rng.random_range(-1.0..=1.0f32), rng.random_range(-1.0..=1.0f32), rng.random_range(-1.0..=1.0f32)];
+            let a = [
+                rng.random_range(-1.0..=1.0f32),
+                rng.random_range(-1.0..=1.0f32),
+                rng.random_range(-1.0..=1.0f32),
+            ];
             let step = env.step(&a).expect("step");
             steps_in_episode += 1;
             let o = &step.obs;
-            assert!(o.observation.iter().chain(&o.achieved_goal).chain(&o.desired_goal).all(|v| v.is_finite()));
+            assert!(
+                o.observation
+                    .iter()
+                    .chain(&o.achieved_goal)
+                    .chain(&o.desired_goal)
+                    .all(|v| v.is_finite())
+            );
             assert!(step.reward.is_finite() && step.reward <= 0.0);
-            assert!(env.robot().within_limits(env.joints()), "{id} {env_id}: joints beyond limits");
+            assert!(
+                env.robot().within_limits(env.joints()),
+                "{id} {env_id}: joints beyond limits"
+            );
             // compute_reward is the reward step returned.
-            assert_eq!(env.compute_reward(&o.achieved_goal, &o.desired_goal, Some(&step.info)), step.reward);
+            assert_eq!(
+                env.compute_reward(&o.achieved_goal, &o.desired_goal, Some(&step.info)),
+                step.reward
+            );
             assert_eq!(step.info.is_success, step.terminated);
             assert_eq!(step.truncated, step.info.cause.is_some());
-            let p = DVec3::new(o.achieved_goal[0].into(), o.achieved_goal[1].into(), o.achieved_goal[2].into());
+            let p = DVec3::new(
+                o.achieved_goal[0].into(),
+                o.achieved_goal[1].into(),
+                o.achieved_goal[2].into(),
+            );
             if !step.truncated {
-                assert!(search.contains(p), "{id} {env_id}: tool left the search box without truncation");
+                assert!(
+                    search.contains(p),
+                    "{id} {env_id}: tool left the search box without truncation"
+                );
             }
             if step.info.cause == Some(Cause::OutOfSearchBox) {
                 assert!(!step.info.inside_search_box && step.info.ik.is_none());
@@ -140,7 +207,9 @@ fn random_steps_keep_every_invariant() {
                 steps_in_episode = 0;
             }
         }
-        totals.push(format!("{id} {env_id}: {episodes} episodes, {successes} successes, ends {causes:?}"));
+        totals.push(format!(
+            "{id} {env_id}: {episodes} episodes, {successes} successes, ends {causes:?}"
+        ));
     }
     for t in &totals {
         note(t);
@@ -164,7 +233,10 @@ fn options_beyond_the_paper_behave() {
         let o = env.obstacle().expect("obstacle").centre;
         let a: [f32; 3] = core::array::from_fn(|i| ((o[i] as f32 - p[i]) / 0.04).clamp(-1.0, 1.0));
         let step = env.step(&a).expect("step");
-        if matches!(step.info.cause, Some(Cause::ObstacleCollision | Cause::SelfCollision)) {
+        if matches!(
+            step.info.cause,
+            Some(Cause::ObstacleCollision | Cause::SelfCollision)
+        ) {
             refused = Some((before, step));
             break;
         }
@@ -191,7 +263,11 @@ fn options_beyond_the_paper_behave() {
         paper.reset(Some(9)).expect("reset");
         let state = paper.state();
         swept.set_state(&state).expect("state");
-        let a = [rng.random_range(-1.0..=1.0f32), rng.random_range(-1.0..=1.0f32), rng.random_range(-1.0..=1.0f32)];
+        let a = [
+            rng.random_range(-1.0..=1.0f32),
+            rng.random_range(-1.0..=1.0f32),
+            rng.random_range(-1.0..=1.0f32),
+        ];
         let (p, s) = (paper.step(&a).expect("step"), swept.step(&a).expect("step"));
         if p.info.ik.is_some_and(|v| !v.accepted) {
             assert!(s.info.ik.is_some_and(|v| !v.accepted));
@@ -199,7 +275,8 @@ fn options_beyond_the_paper_behave() {
     }
 
     // The quintic profile: same positions, the paper-era residual velocity ≈ 0.00985 Δθ/s.
-    let mut lspb = ReachEnv::builtin("epson_ls3_b401s", ReachConfig::paper(EnvId::E1)).expect("env");
+    let mut lspb =
+        ReachEnv::builtin("epson_ls3_b401s", ReachConfig::paper(EnvId::E1)).expect("env");
     let mut quintic = ReachEnv::builtin(
         "epson_ls3_b401s",
         ReachConfig {
@@ -210,7 +287,10 @@ fn options_beyond_the_paper_behave() {
     .expect("env");
     lspb.reset(Some(2)).expect("reset");
     quintic.reset(Some(2)).expect("reset");
-    let (a, b) = (lspb.step(&[0.5, 0.5, -0.5]).expect("step"), quintic.step(&[0.5, 0.5, -0.5]).expect("step"));
+    let (a, b) = (
+        lspb.step(&[0.5, 0.5, -0.5]).expect("step"),
+        quintic.step(&[0.5, 0.5, -0.5]).expect("step"),
+    );
     assert_eq!(a.obs.achieved_goal, b.obs.achieved_goal);
     let ratio = b.obs.observation[3] / a.obs.observation[3];
     assert!((ratio - 0.009_850_6 / 0.225).abs() < 1e-3, "{ratio}");

@@ -38,7 +38,10 @@ fn f32x3(v: &Value) -> [f32; 3] {
 }
 
 fn max_abs_diff(a: &[f32], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (f64::from(*x) - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (f64::from(*x) - y).abs())
+        .fold(0.0, f64::max)
 }
 
 /// The cause the recording implies for a step.
@@ -66,29 +69,55 @@ fn recorded_cause(step: &Value, max_steps: u32) -> Option<Cause> {
 /// Checks the IK verdict of a step against the recording.
 fn check_ik(label: &str, step: &Value, ours: &Step<env::ReachInfo>, theta: &[f64], theta_tol: f64) {
     let inside = step["inside_search_box"].as_bool().expect("inside");
-    assert_eq!(ours.info.inside_search_box, inside, "{label}: search-box test");
+    assert_eq!(
+        ours.info.inside_search_box, inside,
+        "{label}: search-box test"
+    );
     match (&ours.info.ik, inside) {
         (None, false) => {}
         (Some(v), true) => {
             let ik = &step["ik"];
             let flag = |k: &str| ik[k].as_bool().unwrap_or_else(|| panic!("ik.{k}"));
             assert_eq!(v.converged, flag("converged"), "{label}: converged");
-            assert_eq!(v.near_singular, flag("is_close_singularity"), "{label}: singular");
-            assert_eq!(v.self_collision, flag("is_self_collision"), "{label}: self-collision");
-            assert_eq!(v.obstacle_collision, flag("is_external_collision"), "{label}: obstacle");
+            assert_eq!(
+                v.near_singular,
+                flag("is_close_singularity"),
+                "{label}: singular"
+            );
+            assert_eq!(
+                v.self_collision,
+                flag("is_self_collision"),
+                "{label}: self-collision"
+            );
+            assert_eq!(
+                v.obstacle_collision,
+                flag("is_external_collision"),
+                "{label}: obstacle"
+            );
             assert_eq!(v.accepted, flag("ok"), "{label}: accepted");
             if v.converged {
                 let target = f64s(&ik["theta_target"]);
-                let d = theta.iter().zip(&target).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                let d = theta
+                    .iter()
+                    .zip(&target)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
                 assert!(d <= theta_tol, "{label}: IK result differs by {d:e}");
             }
         }
-        (v, _) => panic!("{label}: IK called {} but the recording says inside = {inside}", v.is_some()),
+        (v, _) => panic!(
+            "{label}: IK called {} but the recording says inside = {inside}",
+            v.is_some()
+        ),
     }
 }
 
 fn episodes(trace: &Value) -> Vec<&Value> {
-    let mut all: Vec<&Value> = trace["episodes"].as_array().expect("episodes").iter().collect();
+    let mut all: Vec<&Value> = trace["episodes"]
+        .as_array()
+        .expect("episodes")
+        .iter()
+        .collect();
     if let Some(extra) = trace.get("extra_episodes").and_then(Value::as_array) {
         all.extend(extra);
     }
@@ -113,10 +142,17 @@ fn closed_loop_replay_matches_the_exactly_tracked_robots() {
         let mut worst_drift = 0.0f64;
         for (e, episode) in episodes(trace).into_iter().enumerate() {
             env.reset(None).expect("reset");
-            env.set_target(f32x3(&episode["desired_goal"])).expect("target");
+            env.set_target(f32x3(&episode["desired_goal"]))
+                .expect("target");
             let initial = &episode["initial"];
-            let d = max_abs_diff(&env.observation().observation, &f64s(&initial["observation"]));
-            assert!(d <= POSITION_TOL, "{key} episode {e}: initial observation off by {d:e}");
+            let d = max_abs_diff(
+                &env.observation().observation,
+                &f64s(&initial["observation"]),
+            );
+            assert!(
+                d <= POSITION_TOL,
+                "{key} episode {e}: initial observation off by {d:e}"
+            );
             let recorded = episode["steps"].as_array().expect("steps");
             // The simulator missed each commanded point by `tracking_error` (≤ 1.4e-7 m for
             // these robots), and the next command starts from where it landed: in closed loop
@@ -130,24 +166,51 @@ fn closed_loop_replay_matches_the_exactly_tracked_robots() {
                 let ours = env.step(&action).expect("step");
                 let p_cmd = ours.info.command.expect("command");
                 let d = max_abs_diff(&p_cmd, &f64s(&step["p_cmd"]));
-                assert!(d <= POSITION_TOL + previous_drift, "{label}: command off by {d:e}");
+                assert!(
+                    d <= POSITION_TOL + previous_drift,
+                    "{label}: command off by {d:e}"
+                );
                 check_ik(&label, step, &ours, env.joints(), THETA_TOL_CLOSED_LOOP);
                 let d = max_abs_diff(&ours.obs.achieved_goal, &f64s(&step["achieved_goal"]));
                 worst_p = worst_p.max(d);
                 worst_drift = worst_drift.max(drift);
-                assert!(d <= POSITION_TOL + drift, "{label}: achieved goal off by {d:e} (drift bound {drift:e})");
+                assert!(
+                    d <= POSITION_TOL + drift,
+                    "{label}: achieved goal off by {d:e} (drift bound {drift:e})"
+                );
                 let v_ref = &f64s(&step["observation"])[3..];
                 let d = max_abs_diff(&ours.obs.observation[3..], v_ref);
                 worst_v = worst_v.max(d);
-                assert!(d <= VELOCITY_TOL, "{label}: observation velocity off by {d:e}");
+                assert!(
+                    d <= VELOCITY_TOL,
+                    "{label}: observation velocity off by {d:e}"
+                );
                 let d = (f64::from(ours.reward) - step["reward"].as_f64().expect("reward")).abs();
                 worst_r = worst_r.max(d);
                 // The reward is 1-Lipschitz in the position (2-Lipschitz in E2).
-                assert!(d <= REWARD_TOL + 2.0 * drift, "{label}: reward off by {d:e}");
-                assert_eq!(ours.terminated, step["terminated"].as_bool().expect("terminated"), "{label}: terminated");
-                assert_eq!(ours.truncated, step["truncated"].as_bool().expect("truncated"), "{label}: truncated");
-                assert_eq!(ours.info.cause, recorded_cause(step, env.max_episode_steps()), "{label}: cause");
-                assert_eq!(ours.info.is_success, step["info"]["is_success"].as_bool().expect("is_success"));
+                assert!(
+                    d <= REWARD_TOL + 2.0 * drift,
+                    "{label}: reward off by {d:e}"
+                );
+                assert_eq!(
+                    ours.terminated,
+                    step["terminated"].as_bool().expect("terminated"),
+                    "{label}: terminated"
+                );
+                assert_eq!(
+                    ours.truncated,
+                    step["truncated"].as_bool().expect("truncated"),
+                    "{label}: truncated"
+                );
+                assert_eq!(
+                    ours.info.cause,
+                    recorded_cause(step, env.max_episode_steps()),
+                    "{label}: cause"
+                );
+                assert_eq!(
+                    ours.info.is_success,
+                    step["info"]["is_success"].as_bool().expect("is_success")
+                );
                 assert_eq!(ours.done(), t + 1 == recorded.len(), "{label}: episode end");
                 steps += 1;
             }
@@ -180,7 +243,12 @@ fn open_loop_replay_matches_every_robot() {
                 f32x3(&initial["achieved_goal"]),
                 [0.0f32; 3],
             );
-            for (t, step) in episode["steps"].as_array().expect("steps").iter().enumerate() {
+            for (t, step) in episode["steps"]
+                .as_array()
+                .expect("steps")
+                .iter()
+                .enumerate()
+            {
                 let label = format!("{key} episode {e} step {t} (open loop)");
                 env.set_state(&EnvState {
                     joints: previous.0.clone(),
@@ -207,11 +275,24 @@ fn open_loop_replay_matches_every_robot() {
                 if !dynamics_affected && tracking < TRACKING_EXACT {
                     let d = max_abs_diff(&ours.obs.achieved_goal, &f64s(&step["achieved_goal"]));
                     assert!(d <= POSITION_TOL, "{label}: achieved goal off by {d:e}");
-                    let d = max_abs_diff(&ours.obs.observation[3..], &f64s(&step["observation"])[3..]);
+                    let d =
+                        max_abs_diff(&ours.obs.observation[3..], &f64s(&step["observation"])[3..]);
                     assert!(d <= VELOCITY_TOL, "{label}: velocity off by {d:e}");
-                    assert_eq!(ours.terminated, step["terminated"].as_bool().expect("terminated"), "{label}");
-                    assert_eq!(ours.truncated, step["truncated"].as_bool().expect("truncated"), "{label}");
-                    assert_eq!(ours.info.cause, recorded_cause(step, env.max_episode_steps()), "{label}");
+                    assert_eq!(
+                        ours.terminated,
+                        step["terminated"].as_bool().expect("terminated"),
+                        "{label}"
+                    );
+                    assert_eq!(
+                        ours.truncated,
+                        step["truncated"].as_bool().expect("truncated"),
+                        "{label}"
+                    );
+                    assert_eq!(
+                        ours.info.cause,
+                        recorded_cause(step, env.max_episode_steps()),
+                        "{label}"
+                    );
                     compared += 1;
                 }
                 let obs = f64s(&step["observation"]);
@@ -225,7 +306,11 @@ fn open_loop_replay_matches_every_robot() {
         }
         note(&format!(
             "{key} (open loop): {steps} steps: commands exact, box tests and IK verdicts identical; positions compared on {compared}{}",
-            if dynamics_affected { " (dynamics-affected: logic only)" } else { "" }
+            if dynamics_affected {
+                " (dynamics-affected: logic only)"
+            } else {
+                ""
+            }
         ));
     }
 }
@@ -238,14 +323,17 @@ fn ik_targets_are_built_exactly_as_the_paper_builds_them() {
     for (id, entry) in entries(&doc["robots"]) {
         for case in entry["cases"].as_array().expect("cases") {
             let q = f64s(&case["target"]["q_wxyz_f32"]);
-            let ours = env::paper_target_rotation([q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32]);
+            let ours =
+                env::paper_target_rotation([q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32]);
             let t = reachlab_tests::affine(&case["target"]["T_as_passed"]);
             assert_eq!(ours, t.matrix3, "{id}: target rotation");
         }
         // And the env's home orientation is the spec's.
         let package = robots::builtin(id).expect("robot");
         let home = &package.spec.env(EnvId::E1).expect("e1").home;
-        let q0 = kinematics::rotation::quat_from_matrix(&package.robot.ee_pose(home).expect("fk").matrix3);
+        let q0 = kinematics::rotation::quat_from_matrix(
+            &package.robot.ee_pose(home).expect("fk").matrix3,
+        );
         let q_ref = f64s(&entry["q_0_wxyz_f32"]);
         for (a, b) in q0.iter().zip(&q_ref) {
             assert!((a - b).abs() < 1e-7, "{id}: q_0 {q0:?} vs {q_ref:?}");

@@ -15,7 +15,9 @@ fn ik_reproduces_the_paper_verdicts_case_for_case() {
     let config = IkConfig::default();
     let mut total = 0;
     for (id, entry) in entries(&doc["robots"]) {
-        let robot = robots::builtin(id).unwrap_or_else(|e| panic!("{id}: {e}")).robot;
+        let robot = robots::builtin(id)
+            .unwrap_or_else(|e| panic!("{id}: {e}"))
+            .robot;
         let cases = entry["cases"].as_array().expect("cases");
         assert!(!cases.is_empty());
         let (mut converged, mut theta_err, mut iteration_equal, mut sign_flips) = (0, 0.0f64, 0, 0);
@@ -27,7 +29,11 @@ fn ik_reproduces_the_paper_verdicts_case_for_case() {
             let q_target = rotation::quat_from_matrix(&target.matrix3);
             let dot = rotation::dot(&q_start, &q_target);
             let dot_ref = case["q_start_dot_q_target"].as_f64().expect("dot");
-            assert_eq!(dot < 0.0, dot_ref < 0.0, "{id} case {n}: quaternion hemisphere");
+            assert_eq!(
+                dot < 0.0,
+                dot_ref < 0.0,
+                "{id} case {n}: quaternion hemisphere"
+            );
             if dot < 0.0 {
                 sign_flips += 1;
             }
@@ -40,7 +46,10 @@ fn ik_reproduces_the_paper_verdicts_case_for_case() {
                 solution.converged, solution.waypoints_reached
             );
             let singular = case["is_close_singularity"].as_bool().expect("singular");
-            assert_eq!(solution.near_singular, singular, "{id} case {n}: singularity flag");
+            assert_eq!(
+                solution.near_singular, singular,
+                "{id} case {n}: singularity flag"
+            );
             if expected {
                 converged += 1;
                 let theta_ref = f64s(&case["theta"]);
@@ -54,7 +63,10 @@ fn ik_reproduces_the_paper_verdicts_case_for_case() {
                 assert!(d <= 1e-6, "{id} case {n}: θ differs by {d:e}");
                 // Converged to round-off against our own FK.
                 let p = robot.ee_pose(&solution.theta).expect("fk").translation;
-                assert!((p - target.translation).length() <= 1e-9, "{id} case {n}: position");
+                assert!(
+                    (p - target.translation).length() <= 1e-9,
+                    "{id} case {n}: position"
+                );
             }
             if case["iteration"].as_f64() == Some(f64::from(solution.iterations)) {
                 iteration_equal += 1;
@@ -86,7 +98,11 @@ fn fk_of_ik_round_trips_in_shortest_path_mode() {
                 q.iter()
                     .zip(robot.joints())
                     .map(|(&v, j)| {
-                        let step = if j.kind() == kinematics::JointKind::Prismatic { s / 6.0 } else { s };
+                        let step = if j.kind() == kinematics::JointKind::Prismatic {
+                            s / 6.0
+                        } else {
+                            s
+                        };
                         j.limits().clamp(v + rng.random_range(-step..=step))
                     })
                     .collect()
@@ -107,7 +123,10 @@ fn fk_of_ik_round_trips_in_shortest_path_mode() {
             }
         }
         note(&format!("{id}: FK∘IK round trip solved {solved}/{tried}"));
-        assert!(solved * 10 >= tried * 9, "{id}: only {solved}/{tried} reachable targets solved");
+        assert!(
+            solved * 10 >= tried * 9,
+            "{id}: only {solved}/{tried} reachable targets solved"
+        );
     }
 }
 

@@ -38,7 +38,11 @@ fn fk_and_jacobian_match_the_paper_for_every_robot_and_case() {
             let theta = f64s(&case["theta"]);
             let frames = robot.forward_kinematics(&theta).expect("fk");
             let reference_frames = case["frames"].as_array().expect("frames");
-            assert_eq!(reference_frames.len(), robot.dof(), "{id} case {n}: frame count");
+            assert_eq!(
+                reference_frames.len(),
+                robot.dof(),
+                "{id} case {n}: frame count"
+            );
             for (k, f) in reference_frames.iter().enumerate() {
                 let d = affine_diff(&frames.joints[k], &affine(f));
                 frame_err = frame_err.max(d);
@@ -55,12 +59,20 @@ fn fk_and_jacobian_match_the_paper_for_every_robot_and_case() {
             ee_fast_err = ee_fast_err.max(d);
             assert!(d <= EE_FAST_TOL, "{id} case {n}: ee.p {d:e}");
             let r_fast = mat3(&matrix(&case["ee"]["R"]));
-            let d = (frames.ee.matrix3 - r_fast).abs().to_cols_array().into_iter().fold(0.0, f64::max);
+            let d = (frames.ee.matrix3 - r_fast)
+                .abs()
+                .to_cols_array()
+                .into_iter()
+                .fold(0.0, f64::max);
             assert!(d <= FRAME_TOL, "{id} case {n}: ee.R {d:e}");
             // RoLE's quaternion, sign included (Shepperd branch choice).
             let q = rotation::quat_from_matrix(&frames.ee.matrix3);
             let q_ref = f64s(&case["ee"]["q_wxyz"]);
-            let d = q.iter().zip(&q_ref).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            let d = q
+                .iter()
+                .zip(&q_ref)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
             q_err = q_err.max(d);
             assert!(d <= 1e-9, "{id} case {n}: quaternion {q:?} vs {q_ref:?}");
 
@@ -92,7 +104,10 @@ fn random_q(robot: &kinematics::Robot, rng: &mut StdRng) -> Vec<f64> {
         .iter()
         .map(|j| {
             let l = j.limits();
-            let (lo, hi) = (l.lower.max(-std::f64::consts::PI), l.upper.min(std::f64::consts::PI));
+            let (lo, hi) = (
+                l.lower.max(-std::f64::consts::PI),
+                l.upper.min(std::f64::consts::PI),
+            );
             rng.random_range(lo..=hi)
         })
         .collect()
@@ -113,14 +128,20 @@ fn jacobian_equals_finite_differences() {
                 let (mut qp, mut qm) = (q.clone(), q.clone());
                 qp[k] += h;
                 qm[k] -= h;
-                let (tp, tm) = (robot.ee_pose(&qp).expect("fk"), robot.ee_pose(&qm).expect("fk"));
+                let (tp, tm) = (
+                    robot.ee_pose(&qp).expect("fk"),
+                    robot.ee_pose(&qm).expect("fk"),
+                );
                 let v = (tp.translation - tm.translation) / (2.0 * h);
                 // ω from R(q+h) R(q−h)ᵀ ≈ exp([2h ω]×).
                 let w = rotation::angle_axis_error(&tp.matrix3, &tm.matrix3) / (2.0 * h);
                 let col = jac.column(k);
                 let numeric = [v.x, v.y, v.z, w.x, w.y, w.z];
                 for (a, b) in col.iter().zip(numeric) {
-                    assert!((a - b).abs() < 1e-6, "{id} joint {k}: {col:?} vs {numeric:?}");
+                    assert!(
+                        (a - b).abs() < 1e-6,
+                        "{id} joint {k}: {col:?} vs {numeric:?}"
+                    );
                 }
             }
         }
@@ -132,7 +153,10 @@ fn fk_rejects_bad_joint_vectors() {
     let robot = robots::builtin("ur3").expect("ur3").robot;
     assert!(matches!(
         robot.forward_kinematics(&[0.0; 5]),
-        Err(kinematics::KinematicsError::DimensionMismatch { expected: 6, got: 5 })
+        Err(kinematics::KinematicsError::DimensionMismatch {
+            expected: 6,
+            got: 5
+        })
     ));
     assert!(matches!(
         robot.jacobian(&[0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0]),

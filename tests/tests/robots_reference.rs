@@ -3,8 +3,8 @@
 
 use kinematics::FrameRef;
 use kinematics::glam::DVec3;
-use robots::EnvId;
 use reachlab_tests::{affine, affine_diff, entries, f64s, note, reference};
+use robots::EnvId;
 use wasm_bindgen_test::wasm_bindgen_test;
 
 #[wasm_bindgen_test(unsupported = test)]
@@ -25,7 +25,11 @@ fn robot_files_state_the_reference_numbers() {
             .enumerate()
         {
             let l = f64s(limits);
-            assert_eq!([joint.limits().lower, joint.limits().upper], [l[0], l[1]], "{id} joint {k}");
+            assert_eq!(
+                [joint.limits().lower, joint.limits().upper],
+                [l[0], l[1]],
+                "{id} joint {k}"
+            );
         }
 
         // The base (verbatim where the paper's matrix is not orthonormal).
@@ -42,12 +46,23 @@ fn robot_files_state_the_reference_numbers() {
                 "world" => FrameRef::World,
                 "base" => FrameRef::Base,
                 f => FrameRef::Joint(
-                    f.trim_start_matches("frame_").parse::<usize>().expect("frame index") - 1,
+                    f.trim_start_matches("frame_")
+                        .parse::<usize>()
+                        .expect("frame index")
+                        - 1,
                 ),
             };
             assert_eq!(ours.frame, frame, "{id} {name}: frame");
-            assert_eq!(ours.offset.translation, DVec3::from_slice(&f64s(&c["centre"])), "{id} {name}");
-            assert_eq!(ours.offset.matrix3, kinematics::glam::DMat3::IDENTITY, "{id} {name}");
+            assert_eq!(
+                ours.offset.translation,
+                DVec3::from_slice(&f64s(&c["centre"])),
+                "{id} {name}"
+            );
+            assert_eq!(
+                ours.offset.matrix3,
+                kinematics::glam::DMat3::IDENTITY,
+                "{id} {name}"
+            );
             match &ours.geometry {
                 kinematics::Geometry::Box { size } => {
                     assert_eq!(*size, DVec3::from_slice(&f64s(&c["size"])), "{id} {name}");
@@ -87,12 +102,29 @@ fn robot_files_state_the_reference_numbers() {
             let e = &r["env"][env.as_str()];
             let spec = package.spec.env(env).expect("env");
             assert_eq!(spec.home, f64s(&e["home"]), "{id} {env} home");
-            for (ours, key) in [(&spec.search_box, "search_box"), (&spec.target_box, "target_box")] {
-                assert_eq!(ours.min, DVec3::from_slice(&f64s(&e[key]["min"])), "{id} {env} {key}");
-                assert_eq!(ours.max, DVec3::from_slice(&f64s(&e[key]["max"])), "{id} {env} {key}");
+            for (ours, key) in [
+                (&spec.search_box, "search_box"),
+                (&spec.target_box, "target_box"),
+            ] {
+                assert_eq!(
+                    ours.min,
+                    DVec3::from_slice(&f64s(&e[key]["min"])),
+                    "{id} {env} {key}"
+                );
+                assert_eq!(
+                    ours.max,
+                    DVec3::from_slice(&f64s(&e[key]["max"])),
+                    "{id} {env} {key}"
+                );
             }
-            assert_eq!(spec.distance_threshold, e["distance_threshold"].as_f64().expect("threshold"));
-            assert_eq!(u64::from(spec.max_episode_steps), e["max_episode_steps"].as_u64().expect("steps"));
+            assert_eq!(
+                spec.distance_threshold,
+                e["distance_threshold"].as_f64().expect("threshold")
+            );
+            assert_eq!(
+                u64::from(spec.max_episode_steps),
+                e["max_episode_steps"].as_u64().expect("steps")
+            );
             match (&spec.obstacle, e["obstacle"].is_null()) {
                 (None, true) => {}
                 (Some(o), false) => {
@@ -108,7 +140,10 @@ fn robot_files_state_the_reference_numbers() {
             // FK of the home lands where the paper's env says.
             let p = robot.ee_pose(&spec.home).expect("fk").translation;
             let p_ref = DVec3::from_slice(&f64s(&e["fk_home"]["p"]));
-            assert!((p - p_ref).length() < 5e-8, "{id} {env}: FK(home) {p} vs {p_ref}");
+            assert!(
+                (p - p_ref).length() < 5e-8,
+                "{id} {env}: FK(home) {p} vs {p_ref}"
+            );
         }
         note(&format!("{id}: robot files agree with robots.json"));
     }

@@ -113,7 +113,8 @@ fn orthonormalise(r: &M3) -> M3 {
 }
 
 fn f(v: &Value) -> Result<f64> {
-    v.as_f64().with_context(|| format!("expected a number, got {v}"))
+    v.as_f64()
+        .with_context(|| format!("expected a number, got {v}"))
 }
 
 fn arr(v: &Value) -> Result<Vec<f64>> {
@@ -146,7 +147,11 @@ fn rot_of(m: &[[f64; 4]; 4]) -> M3 {
 
 /// Shortest round-trip text of an f64 (and `-0` written as `0`).
 fn num(x: f64) -> String {
-    if x == 0.0 { "0".into() } else { format!("{x:?}") }
+    if x == 0.0 {
+        "0".into()
+    } else {
+        format!("{x:?}")
+    }
 }
 
 fn triple(v: [f64; 3]) -> String {
@@ -155,7 +160,11 @@ fn triple(v: [f64; 3]) -> String {
 
 /// A TOML float (always with a fraction or exponent, so TOML reads it as a float).
 fn tnum(x: f64) -> String {
-    if x == 0.0 { "0.0".into() } else { format!("{x:?}") }
+    if x == 0.0 {
+        "0.0".into()
+    } else {
+        format!("{x:?}")
+    }
 }
 
 fn list(v: &[f64]) -> String {
@@ -214,7 +223,11 @@ struct ColliderBox {
 fn box_xml(out: &mut String, tag: &str, name: Option<&str>, b: &ColliderBox, material: &str) {
     let name_attr = name.map(|n| format!(" name=\"{n}\"")).unwrap_or_default();
     let _ = writeln!(out, "    <{tag}{name_attr}>");
-    let _ = writeln!(out, "      <origin xyz=\"{}\" rpy=\"0 0 0\"/>", triple(b.centre));
+    let _ = writeln!(
+        out,
+        "      <origin xyz=\"{}\" rpy=\"0 0 0\"/>",
+        triple(b.centre)
+    );
     let _ = writeln!(
         out,
         "      <geometry><box size=\"{}\"/></geometry>",
@@ -244,7 +257,9 @@ fn robot_files(id: &str, r: &Value) -> Result<(String, String)> {
     let direction = arr(&r["direction"])?;
     let dh = r["dh_modified"].as_array().context("dh_modified")?;
     let limits = r["joint_limits"].as_array().context("joint_limits")?;
-    let urdf_joints = r["urdf_movable_joints"].as_array().context("urdf_movable_joints")?;
+    let urdf_joints = r["urdf_movable_joints"]
+        .as_array()
+        .context("urdf_movable_joints")?;
     if dh.len() != dof || limits.len() != dof || urdf_joints.len() != dof {
         bail!("{id}: inconsistent joint counts");
     }
@@ -304,7 +319,10 @@ fn robot_files(id: &str, r: &Value) -> Result<(String, String)> {
         "  <material name=\"joint\"><color rgba=\"{}\"/></material>",
         st.joint_rgba
     );
-    let _ = writeln!(u, "  <material name=\"base\"><color rgba=\"0.30 0.31 0.33 1\"/></material>");
+    let _ = writeln!(
+        u,
+        "  <material name=\"base\"><color rgba=\"0.30 0.31 0.33 1\"/></material>"
+    );
 
     // world link (IRB 14000 torso boxes live here)
     let _ = writeln!(u, "  <link name=\"world\">");
@@ -324,7 +342,10 @@ fn robot_files(id: &str, r: &Value) -> Result<(String, String)> {
         triple([t_base[0][3], t_base[1][3], t_base[2][3]]),
         triple(base_rpy)
     );
-    let _ = writeln!(u, "    <parent link=\"world\"/>\n    <child link=\"base_link\"/>\n  </joint>");
+    let _ = writeln!(
+        u,
+        "    <parent link=\"world\"/>\n    <child link=\"base_link\"/>\n  </joint>"
+    );
     let _ = writeln!(u, "  <link name=\"base_link\">");
     for b in &base_boxes {
         box_xml(&mut u, "visual", None, b, "base");
@@ -354,7 +375,12 @@ fn robot_files(id: &str, r: &Value) -> Result<(String, String)> {
         let lim = arr(&limits[k])?;
         let uj = &urdf_joints[k];
         let _ = writeln!(u, "  <joint name=\"{}\" type=\"{kind}\">", joint_names[k]);
-        let _ = writeln!(u, "    <origin xyz=\"{}\" rpy=\"{}\"/>", triple(xyz), triple(rpy));
+        let _ = writeln!(
+            u,
+            "    <origin xyz=\"{}\" rpy=\"{}\"/>",
+            triple(xyz),
+            triple(rpy)
+        );
         let _ = writeln!(
             u,
             "    <parent link=\"{parent}\"/>\n    <child link=\"{}\"/>",
@@ -405,7 +431,10 @@ fn robot_files(id: &str, r: &Value) -> Result<(String, String)> {
         triple([t_ee[0][3], t_ee[1][3], t_ee[2][3]]),
         triple(ee_rpy)
     );
-    let _ = writeln!(u, "    <parent link=\"{parent}\"/>\n    <child link=\"ee_link\"/>\n  </joint>");
+    let _ = writeln!(
+        u,
+        "    <parent link=\"{parent}\"/>\n    <child link=\"ee_link\"/>\n  </joint>"
+    );
     let _ = writeln!(u, "  <link name=\"ee_link\"/>");
     let _ = writeln!(u, "</robot>");
 
@@ -417,7 +446,11 @@ fn robot_files(id: &str, r: &Value) -> Result<(String, String)> {
          # the numbers of the paper's environment code (homes, boxes, obstacle, pair list).",
         st.display
     );
-    let _ = writeln!(s, "id = \"{id}\"\nname = \"{}\"\nurdf = \"{id}.urdf\"", st.display);
+    let _ = writeln!(
+        s,
+        "id = \"{id}\"\nname = \"{}\"\nurdf = \"{id}.urdf\"",
+        st.display
+    );
     let orthonormal = max_diff(&mul(&base_rot, &transpose(&base_rot)), &identity()) < 1e-12;
     if !orthonormal {
         let _ = writeln!(
@@ -465,7 +498,11 @@ fn robot_files(id: &str, r: &Value) -> Result<(String, String)> {
             }
         );
         let _ = writeln!(s, "max_episode_steps = {}", e["max_episode_steps"]);
-        let _ = writeln!(s, "distance_threshold = {}", tnum(f(&e["distance_threshold"])?));
+        let _ = writeln!(
+            s,
+            "distance_threshold = {}",
+            tnum(f(&e["distance_threshold"])?)
+        );
         let _ = writeln!(s, "\n[{env}.home]");
         for (name, value) in joint_names.iter().zip(&home) {
             let _ = writeln!(s, "{name} = {}", tnum(*value));
@@ -522,7 +559,9 @@ pub fn generate(robots_json: &Path, out: &Path) -> Result<()> {
     let text = std::fs::read_to_string(robots_json)
         .with_context(|| format!("reading {}", robots_json.display()))?;
     let doc: Value = serde_json::from_str(&text).context("parsing robots.json")?;
-    let robots = doc["robots"].as_object().context("robots.json has no robots")?;
+    let robots = doc["robots"]
+        .as_object()
+        .context("robots.json has no robots")?;
     for (id, r) in robots {
         let (urdf, spec) = robot_files(id, r).with_context(|| format!("robot {id}"))?;
         let dir = out.join(id);

@@ -28,14 +28,22 @@ fn action(policy: Policy, env: &ReachEnv, rng: &mut Xoshiro256PlusPlus) -> [f32;
         Policy::Random => core::array::from_fn(|_| rng.random_range(-1.0..=1.0f32)),
         Policy::Steered => {
             let (p, d) = (env.achieved(), env.desired());
-            core::array::from_fn(|i| ((d[i] - p[i]) / 0.04 + rng.random_range(-0.3..0.3f32)).clamp(-1.0, 1.0))
+            core::array::from_fn(|i| {
+                ((d[i] - p[i]) / 0.04 + rng.random_range(-0.3..0.3f32)).clamp(-1.0, 1.0)
+            })
         }
     }
 }
 
 /// Steps per second, median of `repeats` runs of `steps` steps (resets included, as a training
 /// loop would do them).
-fn steps_per_second(id: &str, env_id: EnvId, policy: Policy, steps: usize, repeats: usize) -> Result<(f64, f64)> {
+fn steps_per_second(
+    id: &str,
+    env_id: EnvId,
+    policy: Policy,
+    steps: usize,
+    repeats: usize,
+) -> Result<(f64, f64)> {
     let mut rates = Vec::new();
     let mut ik_share = 0.0;
     for r in 0..repeats {
@@ -123,18 +131,26 @@ fn breakdown(id: &str, env_id: EnvId) -> Result<[f64; 4]> {
         black_box(jac.linear_velocity(&qd));
     }
     let trajectory_us = t.elapsed().as_secs_f64() * 1e6 / steps as f64;
-    Ok([ik_us, collision_us, trajectory_us, (total - ik_us - collision_us - trajectory_us).max(0.0)])
+    Ok([
+        ik_us,
+        collision_us,
+        trajectory_us,
+        (total - ik_us - collision_us - trajectory_us).max(0.0),
+    ])
 }
 
 pub fn run(args: &[String]) -> Result<()> {
     let quick = args.iter().any(|a| a == "--quick");
     let (steps, repeats) = if quick { (20_000, 1) } else { (200_000, 3) };
-    println!("| robot | env | (a) random actions, steps/s | share of steps calling IK | (b) steered at the target, steps/s | share calling IK | µs/step (b): IK | collision | trajectory + velocity | rest |");
+    println!(
+        "| robot | env | (a) random actions, steps/s | share of steps calling IK | (b) steered at the target, steps/s | share calling IK | µs/step (b): IK | collision | trajectory + velocity | rest |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for id in robots::BUILTIN {
         for env_id in [EnvId::E1, EnvId::E2] {
             let (random, random_ik) = steps_per_second(id, env_id, Policy::Random, steps, repeats)?;
-            let (steered, steered_ik) = steps_per_second(id, env_id, Policy::Steered, steps, repeats)?;
+            let (steered, steered_ik) =
+                steps_per_second(id, env_id, Policy::Steered, steps, repeats)?;
             let [ik_us, col_us, traj_us, rest_us] = breakdown(id, env_id)?;
             println!(
                 "| {id} | {env_id} | {random:.0} | {:.0} % | {steered:.0} | {:.0} % | {ik_us:.2} | {col_us:.2} | {traj_us:.2} | {rest_us:.2} |",

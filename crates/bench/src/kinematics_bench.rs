@@ -37,7 +37,9 @@ pub fn run(args: &[String]) -> Result<()> {
         .context("parsing ik_cases.json")?;
     let config = IkConfig::default();
 
-    println!("| robot | dof | FK µs | Jacobian µs | IK µs/solve (median) | IK µs (p90) | LM updates/solve | evaluations/solve | env-like solves converged | ik_cases verdicts equal |");
+    println!(
+        "| robot | dof | FK µs | Jacobian µs | IK µs/solve (median) | IK µs (p90) | LM updates/solve | evaluations/solve | env-like solves converged | ik_cases verdicts equal |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for id in robots::BUILTIN {
         let package = robots::builtin(id)?;
@@ -65,7 +67,11 @@ pub fn run(args: &[String]) -> Result<()> {
             10_000,
             21,
         );
-        let jac_us = per_call_us(|i| drop(black_box(robot.jacobian(&qs[i % qs.len()]))), 10_000, 21);
+        let jac_us = per_call_us(
+            |i| drop(black_box(robot.jacobian(&qs[i % qs.len()]))),
+            10_000,
+            21,
+        );
 
         // Env-step-like solves: from the home, command a point up to 0.04 m away per axis at the
         // home orientation; move there when the solve converges (as the env does).
@@ -110,7 +116,8 @@ pub fn run(args: &[String]) -> Result<()> {
                 let mut equal = 0;
                 for case in list {
                     let start: Vec<f64> = serde_json::from_value(case["theta_start"].clone())?;
-                    let m: Vec<Vec<f64>> = serde_json::from_value(case["target"]["T_as_passed"].clone())?;
+                    let m: Vec<Vec<f64>> =
+                        serde_json::from_value(case["target"]["T_as_passed"].clone())?;
                     let target = DAffine3 {
                         matrix3: kinematics::glam::DMat3::from_cols(
                             DVec3::new(m[0][0], m[1][0], m[2][0]),
@@ -143,7 +150,16 @@ pub fn svd_cost() -> Result<()> {
     let package = robots::builtin("ur3")?;
     let q = package.spec.env(EnvId::E1)?.home.clone();
     let jac = package.robot.jacobian(&q)?;
-    let us = per_call_us(|_| drop(black_box(kinematics::singular_values(black_box(jac.columns()), 6))), 10_000, 21);
+    let us = per_call_us(
+        |_| {
+            drop(black_box(kinematics::singular_values(
+                black_box(jac.columns()),
+                6,
+            )))
+        },
+        10_000,
+        21,
+    );
     println!("singular values of the UR3 home Jacobian: {us:.3} µs");
     Ok(())
 }

@@ -39,10 +39,7 @@ pub(crate) fn reference_dir(args: &[String]) -> std::path::PathBuf {
         return dir.into();
     }
     std::env::var("REACHLAB_REFERENCE_DIR").map_or_else(
-        |_| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("../../../shared/reference")
-        },
+        |_| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference"),
         Into::into,
     )
 }

@@ -41,7 +41,9 @@ pub enum CollisionError {
         kind: &'static str,
     },
     /// A pair refers to a collider index that does not exist.
-    #[error("self-collision pair ({first}, {second}) refers to a collider beyond the {count} the robot has")]
+    #[error(
+        "self-collision pair ({first}, {second}) refers to a collider beyond the {count} the robot has"
+    )]
     PairOutOfRange {
         /// First index.
         first: usize,
@@ -232,7 +234,12 @@ impl CollisionModel {
     ///
     /// # Errors
     /// A bad joint vector.
-    pub fn place(&self, robot: &Robot, q: &[f64], placement: &mut Placement) -> Result<(), KinematicsError> {
+    pub fn place(
+        &self,
+        robot: &Robot,
+        q: &[f64],
+        placement: &mut Placement,
+    ) -> Result<(), KinematicsError> {
         let frames = robot.forward_kinematics(q)?;
         self.place_frames(&frames.base, &frames.joints, placement);
         Ok(())
@@ -273,8 +280,13 @@ impl CollisionModel {
                 let pos12 = placement.poses[i].inv_mul(&obstacle.0);
                 details::intersection_test_cuboid_cuboid(&pos12, c, &obstacle.1)
             }
-            s => query::intersection_test(&placement.poses[i], s.as_shape(), &obstacle.0, &obstacle.1)
-                .is_ok_and(|r| r.intersecting),
+            s => query::intersection_test(
+                &placement.poses[i],
+                s.as_shape(),
+                &obstacle.0,
+                &obstacle.1,
+            )
+            .is_ok_and(|r| r.intersecting),
         }
     }
 
@@ -284,14 +296,20 @@ impl CollisionModel {
     /// [`CollisionError::PlacementMismatch`].
     pub fn self_collision(&self, placement: &Placement) -> Result<bool, CollisionError> {
         self.check(placement)?;
-        Ok(self.self_pairs.iter().any(|&(i, j)| self.overlap(placement, i, j)))
+        Ok(self
+            .self_pairs
+            .iter()
+            .any(|&(i, j)| self.overlap(placement, i, j)))
     }
 
     /// The listed pairs that overlap.
     ///
     /// # Errors
     /// [`CollisionError::PlacementMismatch`].
-    pub fn colliding_pairs(&self, placement: &Placement) -> Result<Vec<(usize, usize)>, CollisionError> {
+    pub fn colliding_pairs(
+        &self,
+        placement: &Placement,
+    ) -> Result<Vec<(usize, usize)>, CollisionError> {
         self.check(placement)?;
         Ok(self
             .self_pairs
@@ -305,7 +323,11 @@ impl CollisionModel {
     ///
     /// # Errors
     /// [`CollisionError::PlacementMismatch`].
-    pub fn obstacle_collision(&self, placement: &Placement, obstacle: &Aabb) -> Result<bool, CollisionError> {
+    pub fn obstacle_collision(
+        &self,
+        placement: &Placement,
+        obstacle: &Aabb,
+    ) -> Result<bool, CollisionError> {
         self.check(placement)?;
         let ob = obstacle_shape(obstacle);
         Ok((0..self.parts.len()).any(|i| self.overlaps_box(placement, i, &ob)))
@@ -315,10 +337,16 @@ impl CollisionModel {
     ///
     /// # Errors
     /// [`CollisionError::PlacementMismatch`].
-    pub fn obstacle_contacts(&self, placement: &Placement, obstacle: &Aabb) -> Result<Vec<bool>, CollisionError> {
+    pub fn obstacle_contacts(
+        &self,
+        placement: &Placement,
+        obstacle: &Aabb,
+    ) -> Result<Vec<bool>, CollisionError> {
         self.check(placement)?;
         let ob = obstacle_shape(obstacle);
-        Ok((0..self.parts.len()).map(|i| self.overlaps_box(placement, i, &ob)).collect())
+        Ok((0..self.parts.len())
+            .map(|i| self.overlaps_box(placement, i, &ob))
+            .collect())
     }
 
     /// Smallest distance between any collider and the obstacle box (0 when touching or
@@ -326,7 +354,11 @@ impl CollisionModel {
     ///
     /// # Errors
     /// [`CollisionError::PlacementMismatch`].
-    pub fn clearance(&self, placement: &Placement, obstacle: &Aabb) -> Result<Option<(f64, usize)>, CollisionError> {
+    pub fn clearance(
+        &self,
+        placement: &Placement,
+        obstacle: &Aabb,
+    ) -> Result<Option<(f64, usize)>, CollisionError> {
         self.check(placement)?;
         let (ob_pose, ob_shape) = obstacle_shape(obstacle);
         let mut best: Option<(f64, usize)> = None;
@@ -336,10 +368,12 @@ impl CollisionModel {
                     let pos12 = placement.poses[i].inv_mul(&ob_pose);
                     details::distance_cuboid_cuboid(&pos12, c, &ob_shape)
                 }
-                s => match query::distance(&placement.poses[i], s.as_shape(), &ob_pose, &ob_shape) {
-                    Ok(d) => d.distance,
-                    Err(_) => continue,
-                },
+                s => {
+                    match query::distance(&placement.poses[i], s.as_shape(), &ob_pose, &ob_shape) {
+                        Ok(d) => d.distance,
+                        Err(_) => continue,
+                    }
+                }
             };
             if best.is_none_or(|(b, _)| d < b) {
                 best = Some((d, i));
@@ -353,7 +387,9 @@ impl CollisionModel {
         let part = self.parts.get(i)?;
         let pose = placement.poses.get(i)?;
         let (ob_pose, ob_shape) = obstacle_shape(obstacle);
-        let d = query::distance(pose, part.shape.as_shape(), &ob_pose, &ob_shape).ok()?.distance;
+        let d = query::distance(pose, part.shape.as_shape(), &ob_pose, &ob_shape)
+            .ok()?
+            .distance;
         if d > 0.0 {
             return Some(d);
         }
@@ -445,7 +481,10 @@ mod tests {
         assert!(!model.obstacle_collision(&p, &obstacle).unwrap());
         model.place(&robot, &[-0.5], &mut p).unwrap();
         assert!(model.obstacle_collision(&p, &obstacle).unwrap());
-        assert_eq!(model.obstacle_contacts(&p, &obstacle).unwrap(), vec![false, true]);
+        assert_eq!(
+            model.obstacle_contacts(&p, &obstacle).unwrap(),
+            vec![false, true]
+        );
     }
 
     #[wasm_bindgen_test(unsupported = test)]
@@ -453,17 +492,37 @@ mod tests {
         // Property loop: parry's verdict equals an independent 15-axis SAT on the vertices.
         let mut rng = StdRng::seed_from_u64(5);
         let cuboid = |rng: &mut StdRng| {
-            DVec3::new(rng.random_range(0.05..0.5), rng.random_range(0.05..0.5), rng.random_range(0.05..0.5))
+            DVec3::new(
+                rng.random_range(0.05..0.5),
+                rng.random_range(0.05..0.5),
+                rng.random_range(0.05..0.5),
+            )
         };
         let mut agree = 0;
         for _ in 0..3000 {
             let (h1, h2) = (cuboid(&mut rng), cuboid(&mut rng));
-            let q1 = DQuat::from_scaled_axis(DVec3::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0)));
-            let q2 = DQuat::from_scaled_axis(DVec3::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0)));
-            let t2 = DVec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let q1 = DQuat::from_scaled_axis(DVec3::new(
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+            ));
+            let q2 = DQuat::from_scaled_axis(DVec3::new(
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+            ));
+            let t2 = DVec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
             let p1 = Pose::from_parts(DVec3::ZERO, q1);
             let p2 = Pose::from_parts(t2, q2);
-            let parry = details::intersection_test_cuboid_cuboid(&p1.inv_mul(&p2), &Cuboid::new(h1), &Cuboid::new(h2));
+            let parry = details::intersection_test_cuboid_cuboid(
+                &p1.inv_mul(&p2),
+                &Cuboid::new(h1),
+                &Cuboid::new(h2),
+            );
             let verts = |p: &Pose, h: DVec3| -> Vec<DVec3> {
                 (0..8)
                     .map(|k| {
@@ -489,8 +548,12 @@ mod tests {
                 }
             }
             let separated = axes.iter().any(|ax| {
-                let (min1, max1) = v1.iter().fold((f64::MAX, f64::MIN), |(lo, hi), v| (lo.min(v.dot(*ax)), hi.max(v.dot(*ax))));
-                let (min2, max2) = v2.iter().fold((f64::MAX, f64::MIN), |(lo, hi), v| (lo.min(v.dot(*ax)), hi.max(v.dot(*ax))));
+                let (min1, max1) = v1.iter().fold((f64::MAX, f64::MIN), |(lo, hi), v| {
+                    (lo.min(v.dot(*ax)), hi.max(v.dot(*ax)))
+                });
+                let (min2, max2) = v2.iter().fold((f64::MAX, f64::MIN), |(lo, hi), v| {
+                    (lo.min(v.dot(*ax)), hi.max(v.dot(*ax)))
+                });
                 max1 < min2 || max2 < min1
             });
             assert_eq!(parry, !separated);

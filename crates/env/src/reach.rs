@@ -340,7 +340,9 @@ impl ReachEnv {
     /// The observation now.
     pub fn observation(&self) -> GoalObs {
         GoalObs {
-            observation: vec![self.p[0], self.p[1], self.p[2], self.v[0], self.v[1], self.v[2]],
+            observation: vec![
+                self.p[0], self.p[1], self.p[2], self.v[0], self.v[1], self.v[2],
+            ],
             achieved_goal: self.p.to_vec(),
             desired_goal: self.target.to_vec(),
         }
@@ -365,12 +367,17 @@ impl ReachEnv {
     /// [`EnvError::InvalidState`] for joints of the wrong length, non-finite or outside their
     /// limits, or an obstacle where the environment has none; the state is then unchanged.
     pub fn set_state(&mut self, state: &EnvState) -> Result<(), EnvError> {
-        if !self.robot().within_limits(&state.joints) || state.joints.iter().any(|v| !v.is_finite()) {
+        if !self.robot().within_limits(&state.joints) || state.joints.iter().any(|v| !v.is_finite())
+        {
             return Err(EnvError::InvalidState {
                 reason: format!("joints {:?} do not fit the robot's limits", state.joints),
             });
         }
-        let values = state.achieved.iter().chain(&state.velocity).chain(&state.desired);
+        let values = state
+            .achieved
+            .iter()
+            .chain(&state.velocity)
+            .chain(&state.desired);
         if values.clone().any(|v| !v.is_finite()) {
             return Err(EnvError::InvalidState {
                 reason: "non-finite position, velocity or target".into(),
@@ -456,7 +463,10 @@ impl ReachEnv {
         }
         self.reset_to_home()?;
         self.target = core::array::from_fn(|i| {
-            let (lo, hi) = (f64::from(self.target_low[i]), f64::from(self.target_high[i]));
+            let (lo, hi) = (
+                f64::from(self.target_low[i]),
+                f64::from(self.target_high[i]),
+            );
             (lo + (hi - lo) * self.rng.random::<f64>()) as f32
         });
         let d = distance_f32(&self.p, &self.target);
@@ -492,21 +502,38 @@ impl ReachEnv {
     ///
     /// # Errors
     /// `q` unusable for the robot.
-    pub fn evaluate_command(&mut self, q: &[f64], command: [f32; 3]) -> Result<(Vec<f64>, IkVerdict), EnvError> {
+    pub fn evaluate_command(
+        &mut self,
+        q: &[f64],
+        command: [f32; 3],
+    ) -> Result<(Vec<f64>, IkVerdict), EnvError> {
         let (solution, verdict) = self.solve_command(q, command)?;
         Ok((solution.theta, verdict))
     }
 
     /// [`ReachEnv::evaluate_command`], keeping the solver's result (its tool pose) and leaving
     /// the joint frames at the result in `self.frames`.
-    fn solve_command(&mut self, q: &[f64], command: [f32; 3]) -> Result<(ik::IkSolution, IkVerdict), EnvError> {
+    fn solve_command(
+        &mut self,
+        q: &[f64],
+        command: [f32; 3],
+    ) -> Result<(ik::IkSolution, IkVerdict), EnvError> {
         let target = DAffine3 {
             matrix3: self.target_rotation,
             translation: f64x3(command),
         };
-        let solution = ik::solve_with_frames(&self.package.robot, &target, q, &self.config.ik, &mut self.frames)?;
-        self.model
-            .place_frames(&self.package.robot.base(), &self.frames, &mut self.placement);
+        let solution = ik::solve_with_frames(
+            &self.package.robot,
+            &target,
+            q,
+            &self.config.ik,
+            &mut self.frames,
+        )?;
+        self.model.place_frames(
+            &self.package.robot.base(),
+            &self.frames,
+            &mut self.placement,
+        );
         let self_collision = self.model.self_collision(&self.placement)?;
         let passed = solution.converged && !solution.near_singular && !self_collision;
         let obstacle_collision = match (&self.obstacle, passed) {
@@ -533,11 +560,17 @@ impl ReachEnv {
         for i in 1..timing.samples() {
             let t = timing.time(i);
             for j in 0..n {
-                q[j] = self.config.profile.position(from[j], to[j], t, timing.duration);
+                q[j] = self
+                    .config
+                    .profile
+                    .position(from[j], to[j], t, timing.duration);
             }
             self.package.robot.frames_into(&q[..n], &mut self.frames)?;
-            self.model
-                .place_frames(&self.package.robot.base(), &self.frames, &mut self.placement);
+            self.model.place_frames(
+                &self.package.robot.base(),
+                &self.frames,
+                &mut self.placement,
+            );
             if self.model.self_collision(&self.placement)? {
                 return Ok(Some(Cause::SelfCollision));
             }
@@ -581,13 +614,18 @@ impl ReachEnv {
                 v.swept_collision = self.swept_collision(&before, &solution.theta)?;
                 v.accepted = v.swept_collision.is_none();
                 // The swept check used the frame buffer; restore the result's frames.
-                self.package.robot.frames_into(&solution.theta, &mut self.frames)?;
+                self.package
+                    .robot
+                    .frames_into(&solution.theta, &mut self.frames)?;
             }
             verdict = Some(v);
             if v.accepted || !self.config.keep_state_on_rejection {
                 // The paper's code drives to the IK result even when it refused it. The solver
                 // left the result's joint frames in `self.frames`.
-                let jacobian = self.package.robot.jacobian_from_frames(&self.frames, &solution.ee)?;
+                let jacobian = self
+                    .package
+                    .robot
+                    .jacobian_from_frames(&self.frames, &solution.ee)?;
                 let mut qd = [0.0; MAX_DOF];
                 for ((d, t), b) in qd.iter_mut().zip(&solution.theta).zip(&before) {
                     *d = self.velocity_gain * (t - b);

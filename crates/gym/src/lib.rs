@@ -174,7 +174,11 @@ pub trait GoalEnv {
     /// [`GoalEnv::compute_reward`] over a batch of goals laid out back to back
     /// (`achieved.len() == desired.len() == out.len() * goal_dim`).
     fn compute_rewards(&self, achieved: &[f32], desired: &[f32], out: &mut [f32]) {
-        let goal_dim = if out.is_empty() { 1 } else { achieved.len() / out.len() };
+        let goal_dim = if out.is_empty() {
+            1
+        } else {
+            achieved.len() / out.len()
+        };
         for ((a, d), r) in achieved
             .chunks_exact(goal_dim)
             .zip(desired.chunks_exact(goal_dim))

@@ -65,7 +65,9 @@ pub enum RobotError {
         second: String,
     },
     /// A link has two child joints: the robot is a tree, not a serial chain.
-    #[error("link `{link}` has several child joints ({joints:?}): only serial chains are supported")]
+    #[error(
+        "link `{link}` has several child joints ({joints:?}): only serial chains are supported"
+    )]
     Branching {
         /// The link where the chain branches.
         link: String,
@@ -73,7 +75,9 @@ pub enum RobotError {
         joints: Vec<String>,
     },
     /// A joint type that this crate does not model.
-    #[error("joint `{joint}` has type `{kind}`, which is not supported (use revolute, continuous, prismatic or fixed)")]
+    #[error(
+        "joint `{joint}` has type `{kind}`, which is not supported (use revolute, continuous, prismatic or fixed)"
+    )]
     UnsupportedJointType {
         /// The joint.
         joint: String,

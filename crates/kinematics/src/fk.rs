@@ -121,7 +121,11 @@ impl Robot {
     ///
     /// # Errors
     /// [`KinematicsError::DimensionMismatch`] when `frames` is shorter than the robot's dof.
-    pub fn jacobian_from_frames(&self, frames: &[DAffine3], ee: &DAffine3) -> Result<Jacobian, KinematicsError> {
+    pub fn jacobian_from_frames(
+        &self,
+        frames: &[DAffine3],
+        ee: &DAffine3,
+    ) -> Result<Jacobian, KinematicsError> {
         if frames.len() < self.dof() {
             return Err(KinematicsError::DimensionMismatch {
                 expected: self.dof(),
@@ -138,7 +142,12 @@ impl Robot {
 
     /// Jacobian from frames already computed, written in place. No checks.
     #[inline]
-    pub(crate) fn jacobian_into(&self, frames: &[DAffine3], ee: &DAffine3, jacobian: &mut Jacobian) {
+    pub(crate) fn jacobian_into(
+        &self,
+        frames: &[DAffine3],
+        ee: &DAffine3,
+        jacobian: &mut Jacobian,
+    ) {
         let p_ee = ee.translation;
         for ((joint, frame), col) in self.joints.iter().zip(frames).zip(jacobian.cols.iter_mut()) {
             let a = frame.matrix3 * joint.axis.vector();
@@ -176,7 +185,11 @@ impl Robot {
     /// # Errors
     /// As [`Robot::forward_kinematics`], and [`KinematicsError::DimensionMismatch`] when `out`
     /// is too short.
-    pub fn frames_into(&self, q: &[f64], out: &mut [DAffine3]) -> Result<DAffine3, KinematicsError> {
+    pub fn frames_into(
+        &self,
+        q: &[f64],
+        out: &mut [DAffine3],
+    ) -> Result<DAffine3, KinematicsError> {
         self.check_joint_vector(q)?;
         if out.len() < self.dof() {
             return Err(KinematicsError::DimensionMismatch {

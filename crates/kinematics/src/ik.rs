@@ -230,7 +230,10 @@ pub fn solve_with_frames(
             robot.jacobian_into(&frames[..n], &ee, &mut jacobian);
             jacobian_current = true;
             let lambda = quadratic_error + config.damping_bias;
-            if normal.solve(jacobian.columns(), &e, lambda, &mut dq).is_none() {
+            if normal
+                .solve(jacobian.columns(), &e, lambda, &mut dq)
+                .is_none()
+            {
                 break;
             }
             for i in 0..n {

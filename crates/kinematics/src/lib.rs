@@ -54,7 +54,7 @@ pub use fk::{Frames, Jacobian};
 pub use ik::{IkConfig, IkSolution, SlerpMode};
 pub use linalg::{min_singular_value_at_most, singular_values};
 pub use robot::{
-    Collider, FrameRef, Geometry, Joint, JointKind, Limits, Link, Robot, Visual, MAX_DOF,
+    Collider, FrameRef, Geometry, Joint, JointKind, Limits, Link, MAX_DOF, Robot, Visual,
 };
 
 pub use glam;

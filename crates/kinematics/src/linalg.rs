@@ -49,7 +49,13 @@ impl NormalEquations {
         self.solve_any(j, e, lambda, x)
     }
 
-    fn solve_any(&mut self, j: &[[f64; 6]], e: &[f64; 6], lambda: f64, x: &mut [f64; MAX_DOF]) -> Option<()> {
+    fn solve_any(
+        &mut self,
+        j: &[[f64; 6]],
+        e: &[f64; 6],
+        lambda: f64,
+        x: &mut [f64; MAX_DOF],
+    ) -> Option<()> {
         let n = j.len();
         let (a, b) = (&mut self.a, &mut self.b);
         for r in 0..n {
@@ -239,7 +245,9 @@ pub fn min_singular_value_at_most(columns: &[[f64; 6]], threshold: f64) -> bool 
             return false;
         }
     }
-    singular_values(columns, 6).last().is_none_or(|&s| s <= threshold)
+    singular_values(columns, 6)
+        .last()
+        .is_none_or(|&s| s <= threshold)
 }
 
 /// Singular values of a `rows × cols` matrix given column by column (`columns[c][r]`), by
@@ -250,7 +258,11 @@ pub fn singular_values(columns: &[[f64; 6]], rows: usize) -> Vec<f64> {
     let rows = rows.min(6);
     // Orthogonalise the columns of the matrix with fewer columns (A or Aᵀ): their norms are the
     // singular values and there are exactly min(rows, cols) of them.
-    let (k, len) = if cols <= rows { (cols, rows) } else { (rows, cols) };
+    let (k, len) = if cols <= rows {
+        (cols, rows)
+    } else {
+        (rows, cols)
+    };
     let mut m = [[0.0f64; MAX_DOF]; MAX_DOF];
     for (c, column) in columns.iter().enumerate() {
         for r in 0..rows {
@@ -377,11 +389,18 @@ mod tests {
                 if trial % 3 == 0 {
                     let scale = [0.0, 1e-12, 1e-9, 1e-6][trial % 4];
                     let (a, b) = (cols[0], cols[1 % n]);
-                    cols[n - 1] = core::array::from_fn(|i| 0.3 * a[i] - 0.7 * b[i] + scale * next());
+                    cols[n - 1] =
+                        core::array::from_fn(|i| 0.3 * a[i] - 0.7 * b[i] + scale * next());
                 }
                 for threshold in [1e-10, 1e-8] {
-                    let exact = singular_values(&cols, 6).last().is_none_or(|&s| s <= threshold);
-                    assert_eq!(min_singular_value_at_most(&cols, threshold), exact, "n {n} trial {trial}");
+                    let exact = singular_values(&cols, 6)
+                        .last()
+                        .is_none_or(|&s| s <= threshold);
+                    assert_eq!(
+                        min_singular_value_at_most(&cols, threshold),
+                        exact,
+                        "n {n} trial {trial}"
+                    );
                 }
             }
         }

@@ -36,7 +36,11 @@ mod tests {
             let angle = -3.0 + 0.06 * f64::from(i);
             let ours = axis_angle(axis, angle);
             let glam = DMat3::from_axis_angle(axis, angle);
-            let d = (ours - glam).abs().to_cols_array().into_iter().fold(0.0, f64::max);
+            let d = (ours - glam)
+                .abs()
+                .to_cols_array()
+                .into_iter()
+                .fold(0.0, f64::max);
             assert!(d < 1e-15);
         }
     }

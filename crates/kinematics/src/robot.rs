@@ -265,7 +265,12 @@ impl Robot {
     }
     /// Whether every value of `q` lies within its joint's limits (and `q` has the right length).
     pub fn within_limits(&self, q: &[f64]) -> bool {
-        q.len() == self.dof() && self.joints.iter().zip(q).all(|(j, &v)| j.limits.contains(v))
+        q.len() == self.dof()
+            && self
+                .joints
+                .iter()
+                .zip(q)
+                .all(|(j, &v)| j.limits.contains(v))
     }
 
     /// The same robot with another world pose of its base.

@@ -68,7 +68,12 @@ pub fn pow(q: &Quat, x: f64) -> Quat {
     let v_hat = if v_len < EPS { v } else { v / v_len };
     let scale = libm::pow(n, x);
     let (s, c) = crate::math::sin_cos(x * theta);
-    [scale * c, scale * v_hat.x * s, scale * v_hat.y * s, scale * v_hat.z * s]
+    [
+        scale * c,
+        scale * v_hat.x * s,
+        scale * v_hat.y * s,
+        scale * v_hat.z * s,
+    ]
 }
 
 /// Quaternion of a rotation matrix by Shepperd's method exactly as RoLE computes it: the branch
@@ -202,8 +207,8 @@ pub fn distance(a: &Quat, b: &Quat) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use wasm_bindgen_test::wasm_bindgen_test;
     use rand::{RngExt, SeedableRng, rngs::StdRng};
+    use wasm_bindgen_test::wasm_bindgen_test;
 
     fn random_unit(rng: &mut StdRng) -> Quat {
         normalize(&[
@@ -256,7 +261,11 @@ mod tests {
             let current = matrix_from_quat(&random_unit(&mut rng));
             let desired = DMat3::from_axis_angle(axis, angle) * current;
             let e = angle_axis_error(&desired, &current);
-            assert!((e - axis * angle).length() < 1e-9, "{e:?} vs {:?}", axis * angle);
+            assert!(
+                (e - axis * angle).length() < 1e-9,
+                "{e:?} vs {:?}",
+                axis * angle
+            );
         }
     }
 }

@@ -171,7 +171,10 @@ impl JointTrajectory {
     /// observation velocity is built from it.
     pub fn final_velocity_into(&self, out: &mut [f64]) {
         let n = self.timing.samples();
-        let (t_last, t_prev) = (self.timing.time(n - 1), self.timing.time(n.saturating_sub(2)));
+        let (t_last, t_prev) = (
+            self.timing.time(n - 1),
+            self.timing.time(n.saturating_sub(2)),
+        );
         let d = self.timing.duration;
         for ((o, &a), &b) in out.iter_mut().zip(&self.start).zip(&self.end) {
             let last = self.profile.position(a, b, t_last, d);
@@ -184,8 +187,8 @@ impl JointTrajectory {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use wasm_bindgen_test::wasm_bindgen_test;
     use rand::{RngExt, SeedableRng, rngs::StdRng};
+    use wasm_bindgen_test::wasm_bindgen_test;
 
     #[wasm_bindgen_test(unsupported = test)]
     fn end_points_and_zero_end_velocities_for_random_moves() {
@@ -223,7 +226,11 @@ mod tests {
             let (s0, s1) = (rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
             let tf = rng.random_range(0.05..2.0);
             let peak = (0..=1000)
-                .map(|i| Profile::Lspb.velocity(s0, s1, tf * i as f64 / 1000.0, tf).abs())
+                .map(|i| {
+                    Profile::Lspb
+                        .velocity(s0, s1, tf * i as f64 / 1000.0, tf)
+                        .abs()
+                })
                 .fold(0.0, f64::max);
             let expected = 1.5 * (s1 - s0).abs() / tf;
             assert!((peak - expected).abs() <= 1e-9 * expected.max(1.0));
@@ -231,7 +238,8 @@ mod tests {
             let t = rng.random_range(0.0..tf);
             let h = 1e-6 * tf;
             for p in [Profile::Lspb, Profile::Quintic] {
-                let fd = (p.position(s0, s1, t + h, tf) - p.position(s0, s1, t - h, tf)) / (2.0 * h);
+                let fd =
+                    (p.position(s0, s1, t + h, tf) - p.position(s0, s1, t - h, tf)) / (2.0 * h);
                 assert!((fd - p.velocity(s0, s1, t, tf)).abs() < 1e-4 * (1.0 + expected));
             }
         }
@@ -253,7 +261,10 @@ mod tests {
         assert!((samples[50][0] - 0.5).abs() < 1e-12);
         let mut v = [0.0; 2];
         traj.final_velocity_into(&mut v);
-        assert!((v[0] - 0.225).abs() < 1e-9 && (v[1] + 0.45).abs() < 1e-9, "{v:?}");
+        assert!(
+            (v[0] - 0.225).abs() < 1e-9 && (v[1] + 0.45).abs() < 1e-9,
+            "{v:?}"
+        );
         let quintic = JointTrajectory::new(Profile::Quintic, timing, &start, &end);
         quintic.final_velocity_into(&mut v);
         assert!((v[0] - 0.009_850_6).abs() < 1e-6, "{v:?}");

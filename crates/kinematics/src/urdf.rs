@@ -193,20 +193,22 @@ fn from_document(doc: &urdf_rs::Robot) -> Result<Robot, RobotError> {
     let mut parent_joint: Vec<Option<usize>> = vec![None; doc.links.len()];
     let mut child_joints: Vec<Vec<usize>> = vec![Vec::new(); doc.links.len()];
     for (j, joint) in doc.joints.iter().enumerate() {
-        let parent = *link_index
-            .get(joint.parent.link.as_str())
-            .ok_or_else(|| RobotError::UnknownLink {
-                joint: joint.name.clone(),
-                role: "parent",
-                link: joint.parent.link.clone(),
-            })?;
-        let child = *link_index
-            .get(joint.child.link.as_str())
-            .ok_or_else(|| RobotError::UnknownLink {
-                joint: joint.name.clone(),
-                role: "child",
-                link: joint.child.link.clone(),
-            })?;
+        let parent =
+            *link_index
+                .get(joint.parent.link.as_str())
+                .ok_or_else(|| RobotError::UnknownLink {
+                    joint: joint.name.clone(),
+                    role: "parent",
+                    link: joint.parent.link.clone(),
+                })?;
+        let child =
+            *link_index
+                .get(joint.child.link.as_str())
+                .ok_or_else(|| RobotError::UnknownLink {
+                    joint: joint.name.clone(),
+                    role: "child",
+                    link: joint.child.link.clone(),
+                })?;
         if let Some(first) = parent_joint[child] {
             return Err(RobotError::MultipleParents {
                 link: joint.child.link.clone(),
@@ -344,7 +346,11 @@ fn from_document(doc: &urdf_rs::Robot) -> Result<Robot, RobotError> {
                 joints.push(Joint {
                     name: joint.name.clone(),
                     kind,
-                    origin: if joints.is_empty() { origin } else { acc * origin },
+                    origin: if joints.is_empty() {
+                        origin
+                    } else {
+                        acc * origin
+                    },
                     axis: Axis::from_unit(axis),
                     limits,
                     max_velocity: joint.limit.velocity,
@@ -381,7 +387,10 @@ fn from_document(doc: &urdf_rs::Robot) -> Result<Robot, RobotError> {
             offset,
         });
         for (i, c) in link.collision.iter().enumerate() {
-            let name = c.name.clone().unwrap_or_else(|| format!("{}_{i}", link.name));
+            let name = c
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("{}_{i}", link.name));
             let element = || format!("link {} collision {name}", link.name);
             colliders.push(Collider {
                 offset: offset * pose(element, &c.origin)?,

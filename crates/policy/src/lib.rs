@@ -29,6 +29,6 @@ pub use nets::{
     Critic, CriticConfig, DeterministicActor, GaussianActor, LOG_STD_MAX, LOG_STD_MIN, Mlp,
     MlpConfig, init_linear,
 };
-pub use pretrained::{ActorNet, NetworkConfig, Policy, PolicyError, PolicyMeta, POLICY_FORMAT};
+pub use pretrained::{ActorNet, NetworkConfig, POLICY_FORMAT, Policy, PolicyError, PolicyMeta};
 
 pub use burn;

@@ -14,7 +14,8 @@ pub const LOG_STD_MAX: f32 = 2.0;
 /// uniform in `±1/√d_in`, drawn from `rng` on the host.
 pub fn init_linear(d_in: usize, d_out: usize, device: &Device, rng: &mut impl Rng) -> Linear {
     let bound = 1.0 / (d_in as f32).sqrt();
-    let mut draw = |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-bound..bound)).collect() };
+    let mut draw =
+        |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-bound..bound)).collect() };
     let weight = Tensor::<2>::from_data(TensorData::new(draw(d_in * d_out), [d_in, d_out]), device);
     let bias = Tensor::<1>::from_data(TensorData::new(draw(d_out), [d_out]), device);
     Linear {
@@ -88,7 +89,13 @@ pub struct DeterministicActor {
 
 impl DeterministicActor {
     /// A new actor `input → hidden… → actions`.
-    pub fn new(input: usize, actions: usize, hidden: &[usize], device: &Device, rng: &mut impl Rng) -> Self {
+    pub fn new(
+        input: usize,
+        actions: usize,
+        hidden: &[usize],
+        device: &Device,
+        rng: &mut impl Rng,
+    ) -> Self {
         Self {
             net: MlpConfig::new(input, hidden, actions).init(device, rng),
         }
@@ -113,7 +120,13 @@ pub struct GaussianActor {
 
 impl GaussianActor {
     /// A new actor `input → hidden… → (μ, log σ)`.
-    pub fn new(input: usize, actions: usize, hidden: &[usize], device: &Device, rng: &mut impl Rng) -> Self {
+    pub fn new(
+        input: usize,
+        actions: usize,
+        hidden: &[usize],
+        device: &Device,
+        rng: &mut impl Rng,
+    ) -> Self {
         let (last, trunk) = match hidden.split_last() {
             Some((last, trunk)) => (*last, trunk),
             None => (input, &[][..]),
@@ -184,7 +197,8 @@ impl Critic {
     /// A new critic.
     pub fn new(config: &CriticConfig, device: &Device, rng: &mut impl Rng) -> Self {
         Self {
-            net: MlpConfig::new(config.obs_dim + config.action_dim, &config.hidden, 1).init(device, rng),
+            net: MlpConfig::new(config.obs_dim + config.action_dim, &config.hidden, 1)
+                .init(device, rng),
         }
     }
 

@@ -166,7 +166,9 @@ impl ActorNet {
         record
             .into_bytes()
             .map(|b| b.to_vec())
-            .map_err(|e| PolicyError::Weights { reason: e.to_string() })
+            .map_err(|e| PolicyError::Weights {
+                reason: e.to_string(),
+            })
     }
 
     /// Loads burnpack bytes into this architecture, checking every tensor's presence and shape.
@@ -178,8 +180,14 @@ impl ActorNet {
         let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
             .map_err(|e| weights(e.to_string()))?;
         Ok(match self {
-            Self::Deterministic(a) => Self::Deterministic(a.try_load_record(record).map_err(|e| weights(e.to_string()))?),
-            Self::Gaussian(a) => Self::Gaussian(a.try_load_record(record).map_err(|e| weights(e.to_string()))?),
+            Self::Deterministic(a) => Self::Deterministic(
+                a.try_load_record(record)
+                    .map_err(|e| weights(e.to_string()))?,
+            ),
+            Self::Gaussian(a) => Self::Gaussian(
+                a.try_load_record(record)
+                    .map_err(|e| weights(e.to_string()))?,
+            ),
         })
     }
 }
@@ -197,7 +205,11 @@ impl Policy {
     ///
     /// # Errors
     /// A [`PolicyError`] naming what does not fit.
-    pub fn from_parts(meta_json: &str, weights: &[u8], device: &Device) -> Result<Self, PolicyError> {
+    pub fn from_parts(
+        meta_json: &str,
+        weights: &[u8],
+        device: &Device,
+    ) -> Result<Self, PolicyError> {
         let meta: PolicyMeta = serde_json::from_str(meta_json).map_err(|e| PolicyError::Meta {
             message: e.to_string(),
         })?;
@@ -226,7 +238,10 @@ impl Policy {
     /// # Errors
     /// [`PolicyError::Io`] or as [`Policy::from_parts`].
     #[cfg(not(target_family = "wasm"))]
-    pub fn load_dir(dir: impl AsRef<std::path::Path>, device: &Device) -> Result<Self, PolicyError> {
+    pub fn load_dir(
+        dir: impl AsRef<std::path::Path>,
+        device: &Device,
+    ) -> Result<Self, PolicyError> {
         let dir = dir.as_ref();
         let read = |name: &str| {
             let path = dir.join(name);
@@ -268,7 +283,10 @@ impl Policy {
         }
         let mut input = Vec::with_capacity(layout.input_dim());
         layout.write(obs, &mut input);
-        let x = Tensor::<2>::from_data(TensorData::new(input, [1, layout.input_dim()]), &self.device);
+        let x = Tensor::<2>::from_data(
+            TensorData::new(input, [1, layout.input_dim()]),
+            &self.device,
+        );
         let action: Vec<f32> = self
             .actor
             .act(x)
@@ -338,20 +356,38 @@ mod tests {
         let small = ActorNet::new(&meta("deterministic", vec![16]).network, &device, 1).unwrap();
         let bytes = small.to_bytes().unwrap();
         let json = serde_json::to_string(&meta("deterministic", vec![32, 32])).unwrap();
-        assert!(matches!(Policy::from_parts(&json, &bytes, &device), Err(PolicyError::Weights { .. })));
+        assert!(matches!(
+            Policy::from_parts(&json, &bytes, &device),
+            Err(PolicyError::Weights { .. })
+        ));
         let json16 = serde_json::to_string(&meta("deterministic", vec![16])).unwrap();
-        assert!(matches!(Policy::from_parts(&json16, b"not a burnpack", &device), Err(PolicyError::Weights { .. })));
+        assert!(matches!(
+            Policy::from_parts(&json16, b"not a burnpack", &device),
+            Err(PolicyError::Weights { .. })
+        ));
         // The other kind's weights do not fit either.
         let json_g = serde_json::to_string(&meta("gaussian", vec![16])).unwrap();
-        assert!(matches!(Policy::from_parts(&json_g, &bytes, &device), Err(PolicyError::Weights { .. })));
+        assert!(matches!(
+            Policy::from_parts(&json_g, &bytes, &device),
+            Err(PolicyError::Weights { .. })
+        ));
         let bad = json16.replace("reachlab-policy/1", "reachlab-policy/9");
-        assert!(matches!(Policy::from_parts(&bad, &bytes, &device), Err(PolicyError::Format { .. })));
+        assert!(matches!(
+            Policy::from_parts(&bad, &bytes, &device),
+            Err(PolicyError::Format { .. })
+        ));
         let unknown = json16.replacen("{", "{\"surprise\": 1, ", 1);
-        assert!(matches!(Policy::from_parts(&unknown, &bytes, &device), Err(PolicyError::Meta { .. })));
+        assert!(matches!(
+            Policy::from_parts(&unknown, &bytes, &device),
+            Err(PolicyError::Meta { .. })
+        ));
         let policy = Policy::from_parts(&json16, &bytes, &device).unwrap();
         let mut wrong = obs();
         wrong.observation.pop();
-        assert!(matches!(policy.act(&wrong), Err(PolicyError::Observation { .. })));
+        assert!(matches!(
+            policy.act(&wrong),
+            Err(PolicyError::Observation { .. })
+        ));
     }
 
     #[wasm_bindgen_test(unsupported = test)]

@@ -7,7 +7,14 @@ fn main() {
     let device = Device::flex().autodiff();
     for (arch, batch) in [(vec![64usize, 64], 64usize), (vec![256, 256, 256], 256)] {
         let mut o = toml::Table::new();
-        o.insert("net_arch".into(), toml::Value::Array(arch.iter().map(|&w| toml::Value::Integer(w as i64)).collect()));
+        o.insert(
+            "net_arch".into(),
+            toml::Value::Array(
+                arch.iter()
+                    .map(|&w| toml::Value::Integer(w as i64))
+                    .collect(),
+            ),
+        );
         o.insert("batch_size".into(), toml::Value::Integer(batch as i64));
         for algo in [Algo::Td3, Algo::Sac] {
             let config = AlgoConfig::resolve(rl::config::PAPER_CODE, algo, false, &o).unwrap();
@@ -21,13 +28,19 @@ fn main() {
                 not_done: vec![1.0; batch],
                 size: batch,
             };
-            for _ in 0..5 { agent.update(&b, &mut rng).unwrap(); }
+            for _ in 0..5 {
+                agent.update(&b, &mut rng).unwrap();
+            }
             let n = 40;
             let t = Instant::now();
-            for _ in 0..n { agent.update(&b, &mut rng).unwrap(); }
+            for _ in 0..n {
+                agent.update(&b, &mut rng).unwrap();
+            }
             let ms = t.elapsed().as_secs_f64() * 1e3 / n as f64;
             let t = Instant::now();
-            for _ in 0..200 { agent.act(&[0.1; 12], false, &mut rng).unwrap(); }
+            for _ in 0..200 {
+                agent.act(&[0.1; 12], false, &mut rng).unwrap();
+            }
             let act_us = t.elapsed().as_secs_f64() * 1e6 / 200.0;
             println!("{algo} net {arch:?} batch {batch}: {ms:.2} ms/update, act {act_us:.0} us");
         }

@@ -117,7 +117,13 @@ impl ReplayBuffer {
 
     /// A buffer sampled with HER; the goals are `obs[0..goal_dim]` (achieved) and
     /// `obs[goal_dim..2·goal_dim]` (desired).
-    pub fn with_her(capacity: usize, obs_dim: usize, action_dim: usize, goal_dim: usize, config: HerConfig) -> Self {
+    pub fn with_her(
+        capacity: usize,
+        obs_dim: usize,
+        action_dim: usize,
+        goal_dim: usize,
+        config: HerConfig,
+    ) -> Self {
         let mut b = Self::new(capacity, obs_dim, action_dim);
         b.her = Some(HerState {
             config,
@@ -217,11 +223,19 @@ impl ReplayBuffer {
 
     fn push_row(&self, slot: usize, batch: &mut Batch) {
         let (o, a) = (self.obs_dim, self.action_dim);
-        batch.obs.extend_from_slice(&self.obs[slot * o..(slot + 1) * o]);
-        batch.next_obs.extend_from_slice(&self.next_obs[slot * o..(slot + 1) * o]);
-        batch.actions.extend_from_slice(&self.actions[slot * a..(slot + 1) * a]);
+        batch
+            .obs
+            .extend_from_slice(&self.obs[slot * o..(slot + 1) * o]);
+        batch
+            .next_obs
+            .extend_from_slice(&self.next_obs[slot * o..(slot + 1) * o]);
+        batch
+            .actions
+            .extend_from_slice(&self.actions[slot * a..(slot + 1) * a]);
         batch.rewards.push(self.rewards[slot]);
-        batch.not_done.push(if self.terminated[slot] { 0.0 } else { 1.0 });
+        batch
+            .not_done
+            .push(if self.terminated[slot] { 0.0 } else { 1.0 });
         batch.size += 1;
     }
 
@@ -322,7 +336,10 @@ impl ReplayBuffer {
         )
     }
 
-    pub(crate) fn join_from_encoding(h: BufferHeader, arrays: Vec<Vec<f32>>) -> Result<Self, crate::RlError> {
+    pub(crate) fn join_from_encoding(
+        h: BufferHeader,
+        arrays: Vec<Vec<f32>>,
+    ) -> Result<Self, crate::RlError> {
         let bad = |what: &str| crate::RlError::Checkpoint {
             reason: format!("the buffer file is inconsistent ({what})"),
         };
@@ -340,7 +357,9 @@ impl ReplayBuffer {
             && rewards.len() == n
             && h.terminated.len() == n
             && h.truncated.len() == n
-            && h.her.as_ref().is_none_or(|s| s.ep_start.len() == n && s.ep_length.len() == n);
+            && h.her
+                .as_ref()
+                .is_none_or(|s| s.ep_start.len() == n && s.ep_length.len() == n);
         if !ok {
             return Err(bad("sizes"));
         }
@@ -443,12 +462,19 @@ mod tests {
         let virtual_rows = 800;
         for row in 0..batch.size {
             let (achieved, desired) = (batch.obs[2 * row], batch.obs[2 * row + 1]);
-            let (next_achieved, next_desired) = (batch.next_obs[2 * row], batch.next_obs[2 * row + 1]);
-            assert_eq!(desired, next_desired, "obs and next obs carry the same goal");
+            let (next_achieved, next_desired) =
+                (batch.next_obs[2 * row], batch.next_obs[2 * row + 1]);
+            assert_eq!(
+                desired, next_desired,
+                "obs and next obs carry the same goal"
+            );
             if row < virtual_rows {
                 let episode = (achieved as usize) / 10;
                 // A goal achieved at or after this step, in this episode.
-                assert!(desired >= next_achieved && (desired as usize) / 10 == episode, "{achieved} {desired}");
+                assert!(
+                    desired >= next_achieved && (desired as usize) / 10 == episode,
+                    "{achieved} {desired}"
+                );
                 assert!((desired - 10.0 * episode as f32) <= 6.0);
                 assert_eq!(batch.rewards[row], reward(&[next_achieved], &[desired]));
             } else {
@@ -485,7 +511,14 @@ mod tests {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
         // Half an episode: nothing to sample yet.
         let obs = [0.0, 0.0];
-        b.add(Transition { obs: &obs, action: &[0.0], reward: 0.0, next_obs: &obs, terminated: false, truncated: false });
+        b.add(Transition {
+            obs: &obs,
+            action: &[0.0],
+            reward: 0.0,
+            next_obs: &obs,
+            terminated: false,
+            truncated: false,
+        });
         assert!(!b.sample(4, &mut rng, &|_, _| 0.0, &mut batch));
         assert_eq!(batch.size, 0);
         let mut b = ReplayBuffer::with_her(12, 2, 1, 1, her(GoalSelection::Future));
@@ -496,9 +529,14 @@ mod tests {
             let achieved = batch.obs[2 * row];
             // Only episode 1 (achieved 10..14) and episode 5 remain; episode 0's slots 3 and 4
             // survived the overwrite but their episode is gone.
-            assert!((10.0..15.0).contains(&achieved) || (50.0..55.0).contains(&achieved), "{achieved}");
+            assert!(
+                (10.0..15.0).contains(&achieved) || (50.0..55.0).contains(&achieved),
+                "{achieved}"
+            );
         }
-        let newest = (0..batch.size).filter(|&r| batch.obs[2 * r] >= 50.0).count();
+        let newest = (0..batch.size)
+            .filter(|&r| batch.obs[2 * r] >= 50.0)
+            .count();
         assert!(newest > 0);
     }
 }

@@ -66,16 +66,23 @@ fn module_bytes<M: Module>(m: &M) -> Result<Vec<u8>, RlError> {
 }
 
 fn load_module<M: Module>(m: M, bytes: &[u8], what: &str) -> Result<M, RlError> {
-    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec())).map_err(|e| err(format!("{what}: {e}")))?;
-    m.try_load_record(record).map_err(|e| err(format!("{what}: {e}")))
+    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
+        .map_err(|e| err(format!("{what}: {e}")))?;
+    m.try_load_record(record)
+        .map_err(|e| err(format!("{what}: {e}")))
 }
 
 fn optimizer_bytes(o: &ModuleOptimizer) -> Result<Vec<u8>, RlError> {
     Ok(o.into_bytes().map_err(err)?.to_vec())
 }
 
-fn load_optimizer(o: ModuleOptimizer, bytes: &[u8], what: &str) -> Result<ModuleOptimizer, RlError> {
-    o.from_bytes(Bytes::from_bytes_vec(bytes.to_vec())).map_err(|e| err(format!("{what}: {e}")))
+fn load_optimizer(
+    o: ModuleOptimizer,
+    bytes: &[u8],
+    what: &str,
+) -> Result<ModuleOptimizer, RlError> {
+    o.from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
+        .map_err(|e| err(format!("{what}: {e}")))
 }
 
 impl<E: GoalEnv> Trainer<E> {
@@ -98,7 +105,10 @@ impl<E: GoalEnv> Trainer<E> {
             rng: self.rng.clone(),
         };
         let mut files = vec![
-            ("trainer.json".to_owned(), serde_json::to_vec_pretty(&meta).map_err(err)?),
+            (
+                "trainer.json".to_owned(),
+                serde_json::to_vec_pretty(&meta).map_err(err)?,
+            ),
             ("buffer.bin".to_owned(), self.buffer.to_bytes()?),
         ];
         match &self.agent {
@@ -106,18 +116,39 @@ impl<E: GoalEnv> Trainer<E> {
                 files.push(("actor.bpk".into(), module_bytes(&a.actor)?));
                 files.push(("actor_target.bpk".into(), module_bytes(&a.actor_target)?));
                 files.push(("critics.bpk".into(), module_bytes(&a.critics)?));
-                files.push(("critics_target.bpk".into(), module_bytes(&a.critics_target)?));
-                files.push(("actor_optimizer.bin".into(), optimizer_bytes(&a.actor_optimizer)?));
-                files.push(("critic_optimizer.bin".into(), optimizer_bytes(&a.critic_optimizer)?));
+                files.push((
+                    "critics_target.bpk".into(),
+                    module_bytes(&a.critics_target)?,
+                ));
+                files.push((
+                    "actor_optimizer.bin".into(),
+                    optimizer_bytes(&a.actor_optimizer)?,
+                ));
+                files.push((
+                    "critic_optimizer.bin".into(),
+                    optimizer_bytes(&a.critic_optimizer)?,
+                ));
             }
             Agent::Sac(a) => {
                 files.push(("actor.bpk".into(), module_bytes(&a.actor)?));
                 files.push(("critics.bpk".into(), module_bytes(&a.critics)?));
-                files.push(("critics_target.bpk".into(), module_bytes(&a.critics_target)?));
+                files.push((
+                    "critics_target.bpk".into(),
+                    module_bytes(&a.critics_target)?,
+                ));
                 files.push(("log_ent_coef.bpk".into(), module_bytes(&a.log_ent_coef)?));
-                files.push(("actor_optimizer.bin".into(), optimizer_bytes(&a.actor_optimizer)?));
-                files.push(("critic_optimizer.bin".into(), optimizer_bytes(&a.critic_optimizer)?));
-                files.push(("ent_optimizer.bin".into(), optimizer_bytes(&a.ent_optimizer)?));
+                files.push((
+                    "actor_optimizer.bin".into(),
+                    optimizer_bytes(&a.actor_optimizer)?,
+                ));
+                files.push((
+                    "critic_optimizer.bin".into(),
+                    optimizer_bytes(&a.critic_optimizer)?,
+                ));
+                files.push((
+                    "ent_optimizer.bin".into(),
+                    optimizer_bytes(&a.ent_optimizer)?,
+                ));
             }
         }
         Ok(Checkpoint { files })
@@ -130,23 +161,44 @@ impl<E: GoalEnv> Trainer<E> {
     pub fn restore(&mut self, checkpoint: &Checkpoint) -> Result<(), RlError> {
         let meta: Meta = serde_json::from_slice(checkpoint.get("trainer.json")?).map_err(err)?;
         if meta.format != CHECKPOINT_FORMAT {
-            return Err(err(format!("format `{}` is not `{CHECKPOINT_FORMAT}`", meta.format)));
+            return Err(err(format!(
+                "format `{}` is not `{CHECKPOINT_FORMAT}`",
+                meta.format
+            )));
         }
         if !meta.config.same_learning(&self.config) || meta.seed != self.seed {
-            return Err(err("the checkpoint belongs to a run with another configuration or seed"));
+            return Err(err(
+                "the checkpoint belongs to a run with another configuration or seed",
+            ));
         }
         let buffer = ReplayBuffer::from_bytes(checkpoint.get("buffer.bin")?)?;
         match &mut self.agent {
             Agent::Td3(a) => {
                 let nets = (
                     load_module(a.actor.clone(), checkpoint.get("actor.bpk")?, "actor")?,
-                    load_module(a.actor_target.clone(), checkpoint.get("actor_target.bpk")?, "actor_target")?,
+                    load_module(
+                        a.actor_target.clone(),
+                        checkpoint.get("actor_target.bpk")?,
+                        "actor_target",
+                    )?,
                     load_module(a.critics.clone(), checkpoint.get("critics.bpk")?, "critics")?,
-                    load_module(a.critics_target.clone(), checkpoint.get("critics_target.bpk")?, "critics_target")?,
+                    load_module(
+                        a.critics_target.clone(),
+                        checkpoint.get("critics_target.bpk")?,
+                        "critics_target",
+                    )?,
                 );
                 let optimizers = (
-                    load_optimizer(a.actor_optimizer.clone(), checkpoint.get("actor_optimizer.bin")?, "actor optimizer")?,
-                    load_optimizer(a.critic_optimizer.clone(), checkpoint.get("critic_optimizer.bin")?, "critic optimizer")?,
+                    load_optimizer(
+                        a.actor_optimizer.clone(),
+                        checkpoint.get("actor_optimizer.bin")?,
+                        "actor optimizer",
+                    )?,
+                    load_optimizer(
+                        a.critic_optimizer.clone(),
+                        checkpoint.get("critic_optimizer.bin")?,
+                        "critic optimizer",
+                    )?,
                 );
                 a.restore(nets, optimizers, meta.n_updates);
             }
@@ -154,13 +206,33 @@ impl<E: GoalEnv> Trainer<E> {
                 let nets = (
                     load_module(a.actor.clone(), checkpoint.get("actor.bpk")?, "actor")?,
                     load_module(a.critics.clone(), checkpoint.get("critics.bpk")?, "critics")?,
-                    load_module(a.critics_target.clone(), checkpoint.get("critics_target.bpk")?, "critics_target")?,
-                    load_module(a.log_ent_coef.clone(), checkpoint.get("log_ent_coef.bpk")?, "log_ent_coef")?,
+                    load_module(
+                        a.critics_target.clone(),
+                        checkpoint.get("critics_target.bpk")?,
+                        "critics_target",
+                    )?,
+                    load_module(
+                        a.log_ent_coef.clone(),
+                        checkpoint.get("log_ent_coef.bpk")?,
+                        "log_ent_coef",
+                    )?,
                 );
                 let optimizers = (
-                    load_optimizer(a.actor_optimizer.clone(), checkpoint.get("actor_optimizer.bin")?, "actor optimizer")?,
-                    load_optimizer(a.critic_optimizer.clone(), checkpoint.get("critic_optimizer.bin")?, "critic optimizer")?,
-                    load_optimizer(a.ent_optimizer.clone(), checkpoint.get("ent_optimizer.bin")?, "entropy optimizer")?,
+                    load_optimizer(
+                        a.actor_optimizer.clone(),
+                        checkpoint.get("actor_optimizer.bin")?,
+                        "actor optimizer",
+                    )?,
+                    load_optimizer(
+                        a.critic_optimizer.clone(),
+                        checkpoint.get("critic_optimizer.bin")?,
+                        "critic optimizer",
+                    )?,
+                    load_optimizer(
+                        a.ent_optimizer.clone(),
+                        checkpoint.get("ent_optimizer.bin")?,
+                        "entropy optimizer",
+                    )?,
                 );
                 a.restore(nets, optimizers, meta.n_updates);
             }
@@ -202,7 +274,9 @@ mod bincode_like {
     pub fn encode(buffer: &ReplayBuffer) -> Result<Vec<u8>, RlError> {
         let (header, arrays) = buffer.split_for_encoding();
         let header = serde_json::to_vec(&header).map_err(err)?;
-        let mut out = Vec::with_capacity(header.len() + arrays.iter().map(|a| a.len() * 4 + 8).sum::<usize>() + 8);
+        let mut out = Vec::with_capacity(
+            header.len() + arrays.iter().map(|a| a.len() * 4 + 8).sum::<usize>() + 8,
+        );
         out.extend_from_slice(&(header.len() as u64).to_le_bytes());
         out.extend_from_slice(&header);
         for a in arrays {
@@ -235,8 +309,15 @@ mod bincode_like {
         let mut arrays = Vec::new();
         for _ in 0..4 {
             let len = take_u64(&mut bytes)?;
-            let raw = take(&mut bytes, len.checked_mul(4).ok_or_else(|| err("bad length"))?)?;
-            arrays.push(raw.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect());
+            let raw = take(
+                &mut bytes,
+                len.checked_mul(4).ok_or_else(|| err("bad length"))?,
+            )?;
+            arrays.push(
+                raw.chunks_exact(4)
+                    .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                    .collect(),
+            );
         }
         ReplayBuffer::join_from_encoding(header, arrays)
     }

@@ -255,7 +255,12 @@ fn need<T>(key: &'static str, v: Option<T>) -> Result<T, ConfigError> {
     v.ok_or(ConfigError::Missing { key })
 }
 
-fn check(key: &'static str, ok: bool, value: impl fmt::Display, reason: &'static str) -> Result<(), ConfigError> {
+fn check(
+    key: &'static str,
+    ok: bool,
+    value: impl fmt::Display,
+    reason: &'static str,
+) -> Result<(), ConfigError> {
     if ok {
         Ok(())
     } else {
@@ -277,7 +282,9 @@ impl AlgoConfig {
             "paper-code" => PAPER_CODE,
             "paper-table-a1" => PAPER_TABLE_A1,
             _ => {
-                return Err(ConfigError::UnknownPreset { name: name.to_owned() });
+                return Err(ConfigError::UnknownPreset {
+                    name: name.to_owned(),
+                });
             }
         };
         Self::resolve(text, algo, her, &Table::new())
@@ -288,12 +295,19 @@ impl AlgoConfig {
     ///
     /// # Errors
     /// [`ConfigError`] naming the unknown key, missing key or impossible value.
-    pub fn resolve(preset: &str, algo: Algo, her: bool, overrides: &Table) -> Result<Self, ConfigError> {
+    pub fn resolve(
+        preset: &str,
+        algo: Algo,
+        her: bool,
+        overrides: &Table,
+    ) -> Result<Self, ConfigError> {
         let doc: Table = toml::from_str(preset).map_err(|e| ConfigError::Parse {
             table: String::new(),
             message: e.to_string(),
         })?;
-        let allowed = ["common", "td3", "ddpg", "sac", "her", "td3_her", "ddpg_her", "sac_her"];
+        let allowed = [
+            "common", "td3", "ddpg", "sac", "her", "td3_her", "ddpg_her", "sac_her",
+        ];
         if let Some(unknown) = doc.keys().find(|k| !allowed.contains(&k.as_str())) {
             return Err(ConfigError::Parse {
                 table: unknown.clone(),
@@ -345,7 +359,10 @@ impl AlgoConfig {
         let her = if her {
             Some(HerConfig {
                 n_sampled_goal: need("n_sampled_goal", l.n_sampled_goal)?,
-                goal_selection_strategy: need("goal_selection_strategy", l.goal_selection_strategy)?,
+                goal_selection_strategy: need(
+                    "goal_selection_strategy",
+                    l.goal_selection_strategy,
+                )?,
             })
         } else {
             None
@@ -387,34 +404,139 @@ impl AlgoConfig {
     /// [`ConfigError::Invalid`] naming the first bad key.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let lr = self.learning_rate;
-        check("learning_rate", lr.is_finite() && lr > 0.0, lr, "must be positive")?;
-        check("batch_size", self.batch_size > 0, self.batch_size, "must be at least 1")?;
-        check("buffer_size", self.buffer_size >= self.batch_size, self.buffer_size, "must hold at least one batch")?;
-        check("tau", self.tau > 0.0 && self.tau <= 1.0, self.tau, "must lie in (0, 1]")?;
-        check("gamma", (0.0..=1.0).contains(&self.gamma), self.gamma, "must lie in [0, 1]")?;
-        check("train_freq", self.train_freq > 0, self.train_freq, "must be at least 1")?;
-        check("gradient_steps", self.gradient_steps > 0, self.gradient_steps, "must be at least 1")?;
-        check("action_noise_std", self.action_noise_std.is_finite() && self.action_noise_std >= 0.0, self.action_noise_std, "must be non-negative")?;
-        check("net_arch", !self.net_arch.is_empty() && !self.net_arch.contains(&0), format!("{:?}", self.net_arch), "needs at least one positive width")?;
-        check("total_timesteps", self.total_timesteps > 0, self.total_timesteps, "must be at least 1")?;
-        check("adam_epsilon", self.adam_epsilon > 0.0 && self.adam_epsilon.is_finite(), self.adam_epsilon, "must be positive")?;
-        check("action_l2", self.action_l2.is_finite() && self.action_l2 >= 0.0, self.action_l2, "must be non-negative")?;
-        check("random_eps", (0.0..=1.0).contains(&self.random_eps), self.random_eps, "must lie in [0, 1]")?;
+        check(
+            "learning_rate",
+            lr.is_finite() && lr > 0.0,
+            lr,
+            "must be positive",
+        )?;
+        check(
+            "batch_size",
+            self.batch_size > 0,
+            self.batch_size,
+            "must be at least 1",
+        )?;
+        check(
+            "buffer_size",
+            self.buffer_size >= self.batch_size,
+            self.buffer_size,
+            "must hold at least one batch",
+        )?;
+        check(
+            "tau",
+            self.tau > 0.0 && self.tau <= 1.0,
+            self.tau,
+            "must lie in (0, 1]",
+        )?;
+        check(
+            "gamma",
+            (0.0..=1.0).contains(&self.gamma),
+            self.gamma,
+            "must lie in [0, 1]",
+        )?;
+        check(
+            "train_freq",
+            self.train_freq > 0,
+            self.train_freq,
+            "must be at least 1",
+        )?;
+        check(
+            "gradient_steps",
+            self.gradient_steps > 0,
+            self.gradient_steps,
+            "must be at least 1",
+        )?;
+        check(
+            "action_noise_std",
+            self.action_noise_std.is_finite() && self.action_noise_std >= 0.0,
+            self.action_noise_std,
+            "must be non-negative",
+        )?;
+        check(
+            "net_arch",
+            !self.net_arch.is_empty() && !self.net_arch.contains(&0),
+            format!("{:?}", self.net_arch),
+            "needs at least one positive width",
+        )?;
+        check(
+            "total_timesteps",
+            self.total_timesteps > 0,
+            self.total_timesteps,
+            "must be at least 1",
+        )?;
+        check(
+            "adam_epsilon",
+            self.adam_epsilon > 0.0 && self.adam_epsilon.is_finite(),
+            self.adam_epsilon,
+            "must be positive",
+        )?;
+        check(
+            "action_l2",
+            self.action_l2.is_finite() && self.action_l2 >= 0.0,
+            self.action_l2,
+            "must be non-negative",
+        )?;
+        check(
+            "random_eps",
+            (0.0..=1.0).contains(&self.random_eps),
+            self.random_eps,
+            "must lie in [0, 1]",
+        )?;
         if let Some(c) = self.obs_clip {
-            check("obs_clip", c.is_finite() && c > 0.0, c, "must be positive (0 disables it)")?;
+            check(
+                "obs_clip",
+                c.is_finite() && c > 0.0,
+                c,
+                "must be positive (0 disables it)",
+            )?;
         }
-        check("policy_delay", self.policy_delay > 0, self.policy_delay, "must be at least 1")?;
-        check("target_policy_noise", self.target_policy_noise.is_finite() && self.target_policy_noise >= 0.0, self.target_policy_noise, "must be non-negative")?;
-        check("target_noise_clip", self.target_noise_clip.is_finite() && self.target_noise_clip >= 0.0, self.target_noise_clip, "must be non-negative")?;
-        check("n_critics", (1..=10).contains(&self.n_critics), self.n_critics, "must lie in 1..=10")?;
-        check("target_update_interval", self.target_update_interval > 0, self.target_update_interval, "must be at least 1")?;
+        check(
+            "policy_delay",
+            self.policy_delay > 0,
+            self.policy_delay,
+            "must be at least 1",
+        )?;
+        check(
+            "target_policy_noise",
+            self.target_policy_noise.is_finite() && self.target_policy_noise >= 0.0,
+            self.target_policy_noise,
+            "must be non-negative",
+        )?;
+        check(
+            "target_noise_clip",
+            self.target_noise_clip.is_finite() && self.target_noise_clip >= 0.0,
+            self.target_noise_clip,
+            "must be non-negative",
+        )?;
+        check(
+            "n_critics",
+            (1..=10).contains(&self.n_critics),
+            self.n_critics,
+            "must lie in 1..=10",
+        )?;
+        check(
+            "target_update_interval",
+            self.target_update_interval > 0,
+            self.target_update_interval,
+            "must be at least 1",
+        )?;
         match self.ent_coef {
             EntCoef::Auto { init } | EntCoef::Fixed(init) => {
-                check("ent_coef", init.is_finite() && init > 0.0, init, "must be positive")?;
+                check(
+                    "ent_coef",
+                    init.is_finite() && init > 0.0,
+                    init,
+                    "must be positive",
+                )?;
             }
         }
         if let Some(h) = &self.her {
-            check("n_sampled_goal", h.n_sampled_goal > 0, h.n_sampled_goal, "must be at least 1")?;
+            check(
+                "n_sampled_goal",
+                h.n_sampled_goal > 0,
+                h.n_sampled_goal,
+                "must be at least 1",
+            )?;
         }
         Ok(())
     }
@@ -446,21 +568,45 @@ mod tests {
     #[test]
     fn paper_code_matches_what_the_scripts_ran() {
         let td3 = AlgoConfig::preset("paper-code", Algo::Td3, false).unwrap();
-        assert_eq!((td3.gamma, td3.learning_rate, td3.tau, td3.batch_size), (0.95, 1e-3, 0.005, 256));
-        assert_eq!((td3.policy_delay, td3.n_critics, td3.target_policy_noise), (2, 2, 0.2));
+        assert_eq!(
+            (td3.gamma, td3.learning_rate, td3.tau, td3.batch_size),
+            (0.95, 1e-3, 0.005, 256)
+        );
+        assert_eq!(
+            (td3.policy_delay, td3.n_critics, td3.target_policy_noise),
+            (2, 2, 0.2)
+        );
         assert_eq!(td3.net_arch, vec![256, 256, 256]);
         let ddpg = AlgoConfig::preset("paper-code", Algo::Ddpg, false).unwrap();
-        assert_eq!((ddpg.policy_delay, ddpg.n_critics, ddpg.target_policy_noise), (1, 1, 0.0));
+        assert_eq!(
+            (ddpg.policy_delay, ddpg.n_critics, ddpg.target_policy_noise),
+            (1, 1, 0.0)
+        );
         let ddpg_her = AlgoConfig::preset("paper-code", Algo::Ddpg, true).unwrap();
-        assert_eq!(ddpg_her.n_critics, 2, "the paper's DDPG+HER script passes n_critics = 2");
+        assert_eq!(
+            ddpg_her.n_critics, 2,
+            "the paper's DDPG+HER script passes n_critics = 2"
+        );
         let her = ddpg_her.her.unwrap();
-        assert_eq!((her.n_sampled_goal, her.goal_selection_strategy), (4, GoalSelection::Future));
+        assert_eq!(
+            (her.n_sampled_goal, her.goal_selection_strategy),
+            (4, GoalSelection::Future)
+        );
         assert!((her.her_ratio() - 0.8).abs() < 1e-12);
         let sac = AlgoConfig::preset("paper-code", Algo::Sac, false).unwrap();
         assert_eq!(sac.ent_coef, EntCoef::Auto { init: 1.0 });
         assert_eq!(sac.target_entropy, None);
         let a1 = AlgoConfig::preset("paper-table-a1", Algo::Td3, true).unwrap();
-        assert_eq!((a1.tau, a1.action_l2, a1.random_eps, a1.action_noise_std, a1.obs_clip), (0.05, 1.0, 0.3, 0.2, Some(1.0)));
+        assert_eq!(
+            (
+                a1.tau,
+                a1.action_l2,
+                a1.random_eps,
+                a1.action_noise_std,
+                a1.obs_clip
+            ),
+            (0.05, 1.0, 0.3, 0.2, Some(1.0))
+        );
     }
 
     #[test]
@@ -471,16 +617,37 @@ mod tests {
         assert!(e.to_string().contains("learning_rat"), "{e}");
         let mut o = Table::new();
         o.insert("gamma".into(), Value::Float(1.5));
-        assert!(matches!(AlgoConfig::resolve(PAPER_CODE, Algo::Td3, false, &o), Err(ConfigError::Invalid { key: "gamma", .. })));
+        assert!(matches!(
+            AlgoConfig::resolve(PAPER_CODE, Algo::Td3, false, &o),
+            Err(ConfigError::Invalid { key: "gamma", .. })
+        ));
         let mut o = Table::new();
         o.insert("net_arch".into(), Value::Array(vec![]));
-        assert!(matches!(AlgoConfig::resolve(PAPER_CODE, Algo::Sac, false, &o), Err(ConfigError::Invalid { key: "net_arch", .. })));
+        assert!(matches!(
+            AlgoConfig::resolve(PAPER_CODE, Algo::Sac, false, &o),
+            Err(ConfigError::Invalid {
+                key: "net_arch",
+                ..
+            })
+        ));
         let bad = format!("{PAPER_CODE}\n[sacc]\nx = 1\n");
-        assert!(matches!(AlgoConfig::resolve(&bad, Algo::Sac, false, &Table::new()), Err(ConfigError::Parse { .. })));
-        assert!(matches!(AlgoConfig::preset("paper", Algo::Td3, false), Err(ConfigError::UnknownPreset { .. })));
-        assert!(matches!("ppo".parse::<Algo>(), Err(ConfigError::UnknownAlgo { .. })));
+        assert!(matches!(
+            AlgoConfig::resolve(&bad, Algo::Sac, false, &Table::new()),
+            Err(ConfigError::Parse { .. })
+        ));
+        assert!(matches!(
+            AlgoConfig::preset("paper", Algo::Td3, false),
+            Err(ConfigError::UnknownPreset { .. })
+        ));
+        assert!(matches!(
+            "ppo".parse::<Algo>(),
+            Err(ConfigError::UnknownAlgo { .. })
+        ));
         let mut o = Table::new();
-        o.insert("goal_selection_strategy".into(), Value::String("sometimes".into()));
+        o.insert(
+            "goal_selection_strategy".into(),
+            Value::String("sometimes".into()),
+        );
         assert!(AlgoConfig::resolve(PAPER_CODE, Algo::Td3, true, &o).is_err());
     }
 

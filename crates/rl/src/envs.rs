@@ -71,7 +71,11 @@ impl PointReach {
     }
 
     fn distance(a: &[f32], b: &[f32]) -> f32 {
-        a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt()
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum::<f32>()
+            .sqrt()
     }
 }
 
@@ -90,8 +94,14 @@ impl GoalEnv for PointReach {
         if let Some(seed) = seed {
             self.rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         }
-        self.p = [self.rng.random_range(-0.8..0.8), self.rng.random_range(-0.8..0.8)];
-        self.g = [self.rng.random_range(-0.8..0.8), self.rng.random_range(-0.8..0.8)];
+        self.p = [
+            self.rng.random_range(-0.8..0.8),
+            self.rng.random_range(-0.8..0.8),
+        ];
+        self.g = [
+            self.rng.random_range(-0.8..0.8),
+            self.rng.random_range(-0.8..0.8),
+        ];
         self.steps = 0;
         self.done = false;
         let is_success = Self::distance(&self.p, &self.g) < Self::THRESHOLD;
@@ -116,7 +126,9 @@ impl GoalEnv for PointReach {
             reward: -d,
             terminated,
             truncated,
-            info: SimpleInfo { is_success: terminated },
+            info: SimpleInfo {
+                is_success: terminated,
+            },
         })
     }
 
@@ -176,8 +188,12 @@ impl GoalEnv for BitFlipping {
             self.rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         }
         loop {
-            self.state = (0..self.n).map(|_| f32::from(u8::from(self.rng.random_bool(0.5)))).collect();
-            self.goal = (0..self.n).map(|_| f32::from(u8::from(self.rng.random_bool(0.5)))).collect();
+            self.state = (0..self.n)
+                .map(|_| f32::from(u8::from(self.rng.random_bool(0.5))))
+                .collect();
+            self.goal = (0..self.n)
+                .map(|_| f32::from(u8::from(self.rng.random_bool(0.5))))
+                .collect();
             if self.state != self.goal {
                 break;
             }
@@ -206,7 +222,9 @@ impl GoalEnv for BitFlipping {
             reward: if terminated { 0.0 } else { -1.0 },
             terminated,
             truncated,
-            info: SimpleInfo { is_success: terminated },
+            info: SimpleInfo {
+                is_success: terminated,
+            },
         })
     }
 

@@ -20,6 +20,7 @@
 //! first of the next episode ([`Trainer::step`]); target networks never enter an autodiff graph
 //! ([`soft`]).
 
+pub mod adam;
 pub mod buffer;
 mod checkpoint;
 pub mod config;
@@ -107,9 +108,17 @@ pub enum Agent {
 
 impl Agent {
     /// A learner for `config` (TD3 and DDPG share an implementation).
-    pub fn new(config: &AlgoConfig, obs_dim: usize, action_dim: usize, device: &Device, rng: &mut impl Rng) -> Self {
+    pub fn new(
+        config: &AlgoConfig,
+        obs_dim: usize,
+        action_dim: usize,
+        device: &Device,
+        rng: &mut impl Rng,
+    ) -> Self {
         match config.algo {
-            Algo::Td3 | Algo::Ddpg => Agent::Td3(Td3::new(config, obs_dim, action_dim, device, rng)),
+            Algo::Td3 | Algo::Ddpg => {
+                Agent::Td3(Td3::new(config, obs_dim, action_dim, device, rng))
+            }
             Algo::Sac => Agent::Sac(Sac::new(config, obs_dim, action_dim, device, rng)),
         }
     }
@@ -118,7 +127,12 @@ impl Agent {
     ///
     /// # Errors
     /// A backend failure.
-    pub fn act(&self, obs: &[f32], deterministic: bool, rng: &mut impl Rng) -> Result<Vec<f32>, RlError> {
+    pub fn act(
+        &self,
+        obs: &[f32],
+        deterministic: bool,
+        rng: &mut impl Rng,
+    ) -> Result<Vec<f32>, RlError> {
         match self {
             Agent::Td3(a) => a.act(obs),
             Agent::Sac(a) => a.act(obs, deterministic, rng),
@@ -177,7 +191,11 @@ impl Agent {
 }
 
 /// The observation layout a learner with `config` uses for `goal_dim`/`observation_dim`.
-pub fn layout_for(config: &AlgoConfig, goal_dim: usize, observation_dim: usize) -> ObservationLayout {
+pub fn layout_for(
+    config: &AlgoConfig,
+    goal_dim: usize,
+    observation_dim: usize,
+) -> ObservationLayout {
     ObservationLayout {
         goal_dim,
         observation_dim,

@@ -2,7 +2,7 @@
 //! implements it.
 
 use burn::module::{Module, Param};
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::optim::{GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Tensor, TensorData};
 use policy::{Critic, CriticConfig, GaussianActor};
 use rand::Rng;
@@ -52,7 +52,13 @@ impl std::fmt::Debug for Sac {
 
 impl Sac {
     /// A new learner. `device` must have autodiff enabled.
-    pub fn new(config: &AlgoConfig, obs_dim: usize, action_dim: usize, device: &Device, rng: &mut impl Rng) -> Self {
+    pub fn new(
+        config: &AlgoConfig,
+        obs_dim: usize,
+        action_dim: usize,
+        device: &Device,
+        rng: &mut impl Rng,
+    ) -> Self {
         let actor = GaussianActor::new(obs_dim, action_dim, &config.net_arch, device, rng);
         let critic_config = CriticConfig {
             obs_dim,
@@ -66,9 +72,12 @@ impl Sac {
             EntCoef::Auto { init } | EntCoef::Fixed(init) => init,
         };
         let log_ent_coef = LogEntCoef {
-            value: Param::from_tensor(Tensor::from_data(TensorData::new(vec![init.ln()], [1]), device)),
+            value: Param::from_tensor(Tensor::from_data(
+                TensorData::new(vec![init.ln()], [1]),
+                device,
+            )),
         };
-        let adam = AdamConfig::new().with_epsilon(config.adam_epsilon);
+        let adam = crate::adam::FusedAdam::new(config.adam_epsilon);
         Self {
             actor_inference: actor.valid(),
             actor,
@@ -76,9 +85,9 @@ impl Sac {
             critics_target: critics.valid(),
             critics,
             log_ent_coef,
-            actor_optimizer: adam.init(),
-            critic_optimizer: adam.init(),
-            ent_optimizer: adam.init(),
+            actor_optimizer: adam.clone().init(),
+            critic_optimizer: adam.clone().init(),
+            ent_optimizer: adam.clone().init(),
             n_updates: 0,
             // SB3's "auto": −dim(A).
             target_entropy: config.target_entropy.unwrap_or(-(action_dim as f32)),
@@ -94,7 +103,12 @@ impl Sac {
     ///
     /// # Errors
     /// A backend failure.
-    pub fn act(&self, obs: &[f32], deterministic: bool, rng: &mut impl Rng) -> Result<Vec<f32>, RlError> {
+    pub fn act(
+        &self,
+        obs: &[f32],
+        deterministic: bool,
+        rng: &mut impl Rng,
+    ) -> Result<Vec<f32>, RlError> {
         let x = matrix(obs, 1, self.obs_dim, &self.inference_device);
         if deterministic {
             values(self.actor_inference.forward(x))
@@ -150,7 +164,9 @@ impl Sac {
                 .neg();
                 let value = scalar(loss.clone(), "ent_coef")?;
                 let grads = GradientsParams::from_grads(loss.backward(), &self.log_ent_coef);
-                self.log_ent_coef = self.ent_optimizer.step(c.learning_rate, self.log_ent_coef.clone(), grads);
+                self.log_ent_coef =
+                    self.ent_optimizer
+                        .step(c.learning_rate, self.log_ent_coef.clone(), grads);
                 (alpha, Some(value))
             }
         };
@@ -172,19 +188,27 @@ impl Sac {
         let critic_loss = self
             .critics
             .iter()
-            .map(|q| (q.forward(obs.clone(), actions.clone()) - target_q.clone()).powi_scalar(2).mean())
+            .map(|q| {
+                (q.forward(obs.clone(), actions.clone()) - target_q.clone())
+                    .powi_scalar(2)
+                    .mean()
+            })
             .reduce(|a, b| a + b)
             .ok_or(RlError::NoCritic)?
             .mul_scalar(0.5);
         let critic_value = scalar(critic_loss.clone(), "critic")?;
         let grads = GradientsParams::from_grads(critic_loss.backward(), &self.critics);
-        self.critics = self.critic_optimizer.step(c.learning_rate, self.critics.clone(), grads);
+        // Taken, not cloned: the optimiser then owns the only reference and updates in place.
+        self.critics =
+            self.critic_optimizer
+                .step(c.learning_rate, std::mem::take(&mut self.critics), grads);
 
-        // Actor: minimise α log π(a|s) − min_i Q_i(s, a), a ~ π(s) (with the updated critics).
+        // Actor: minimise α log π(a|s) − min_i Q_i(s, a), a ~ π(s) (with the updated critics,
+        // held fixed: `no_grad` keeps their weight gradients out of the actor's backward pass).
         let q_pi = self
             .critics
             .iter()
-            .map(|q| q.forward(obs.clone(), actions_pi.clone()))
+            .map(|q| q.clone().no_grad().forward(obs.clone(), actions_pi.clone()))
             .reduce(|a, b| a.min_pair(b))
             .ok_or(RlError::NoCritic)?;
         let mut actor_loss = (log_prob.mul_scalar(alpha) - q_pi).mean();
@@ -193,12 +217,18 @@ impl Sac {
         }
         let actor_value = scalar(actor_loss.clone(), "actor")?;
         let grads = GradientsParams::from_grads(actor_loss.backward(), &self.actor);
-        self.actor = self.actor_optimizer.step(c.learning_rate, self.actor.clone(), grads);
+        self.actor = self
+            .actor_optimizer
+            .step(c.learning_rate, self.actor.clone(), grads);
         self.actor_inference = self.actor.valid();
 
         self.n_updates += 1;
         if self.n_updates % c.target_update_interval == 0 {
-            self.critics_target = soft::critics(std::mem::take(&mut self.critics_target), &self.critics, c.tau);
+            self.critics_target = soft::critics(
+                std::mem::take(&mut self.critics_target),
+                &self.critics,
+                c.tau,
+            );
         }
         Ok(Losses {
             critic: critic_value,

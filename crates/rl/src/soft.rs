@@ -6,15 +6,37 @@
 
 use burn::module::Param;
 use burn::nn::Linear;
-use burn::tensor::Tensor;
+use burn::tensor::{DType, Tensor};
 use policy::{Critic, DeterministicActor, Mlp};
 
-fn mix<const D: usize>(target: Param<Tensor<D>>, online: &Param<Tensor<D>>, tau: f32) -> Param<Tensor<D>> {
+fn mix<const D: usize>(
+    target: Param<Tensor<D>>,
+    online: &Param<Tensor<D>>,
+    tau: f32,
+) -> Param<Tensor<D>> {
     // The online tensor's inner value: computed on autodiff tensors, each update would hang a
     // node on the last one and the chain would grow with every step (measured: a TD3 update went
     // from 0.4 ms to over a second within 800 updates).
     let online = online.val().inner();
-    target.map(|t| t.mul_scalar(1.0 - tau) + online.mul_scalar(tau))
+    target.map(|t| {
+        // One pass on the host (f32 values): `t·(1 − τ) + o·τ`, rounded as the two-op tensor
+        // expression below rounds it; that expression is the fallback for anything else.
+        let device = t.device();
+        if t.dtype() == DType::F32 && online.dtype() == DType::F32 && t.shape() == online.shape() {
+            let mut data = t.into_data();
+            let o = online.clone().into_data();
+            if let (Ok(ts), Ok(os)) = (data.as_mut_slice::<f32>(), o.as_slice::<f32>()) {
+                for (t, &o) in ts.iter_mut().zip(os) {
+                    *t = *t * (1.0 - tau) + o * tau;
+                }
+                return Tensor::from_data(data, &device);
+            }
+            // Unreadable host buffers (never seen on flex): the tensor expression, unchanged input.
+            Tensor::from_data(data, &device).mul_scalar(1.0 - tau) + online.clone().mul_scalar(tau)
+        } else {
+            t.mul_scalar(1.0 - tau) + online.clone().mul_scalar(tau)
+        }
+    })
 }
 
 /// Polyak update of one linear layer.
@@ -46,12 +68,18 @@ pub fn critics(targets: Vec<Critic>, online: &[Critic], tau: f32) -> Vec<Critic>
     targets
         .into_iter()
         .zip(online)
-        .map(|(t, o)| Critic { net: mlp(t.net, &o.net, tau) })
+        .map(|(t, o)| Critic {
+            net: mlp(t.net, &o.net, tau),
+        })
         .collect()
 }
 
 /// Polyak update of a deterministic actor.
-pub fn actor(target: DeterministicActor, online: &DeterministicActor, tau: f32) -> DeterministicActor {
+pub fn actor(
+    target: DeterministicActor,
+    online: &DeterministicActor,
+    tau: f32,
+) -> DeterministicActor {
     DeterministicActor {
         net: mlp(target.net, &online.net, tau),
     }

@@ -2,7 +2,7 @@
 //! delay), as Stable-Baselines3 implements them.
 
 use burn::module::Module;
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::optim::{GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Tensor};
 use policy::{Critic, CriticConfig, DeterministicActor};
 use rand::Rng;
@@ -44,7 +44,13 @@ impl std::fmt::Debug for Td3 {
 
 impl Td3 {
     /// A new learner. `device` must have autodiff enabled (`Device::flex().autodiff()`).
-    pub fn new(config: &AlgoConfig, obs_dim: usize, action_dim: usize, device: &Device, rng: &mut impl Rng) -> Self {
+    pub fn new(
+        config: &AlgoConfig,
+        obs_dim: usize,
+        action_dim: usize,
+        device: &Device,
+        rng: &mut impl Rng,
+    ) -> Self {
         let actor = DeterministicActor::new(obs_dim, action_dim, &config.net_arch, device, rng);
         let critic_config = CriticConfig {
             obs_dim,
@@ -54,7 +60,7 @@ impl Td3 {
         let critics: Vec<Critic> = (0..config.n_critics)
             .map(|_| Critic::new(&critic_config, device, rng))
             .collect();
-        let adam = AdamConfig::new().with_epsilon(config.adam_epsilon);
+        let adam = crate::adam::FusedAdam::new(config.adam_epsilon);
         Self {
             // Targets on the inner device (see `soft`).
             actor_target: actor.valid(),
@@ -62,8 +68,8 @@ impl Td3 {
             actor_inference: actor.valid(),
             actor,
             critics,
-            actor_optimizer: adam.init(),
-            critic_optimizer: adam.init(),
+            actor_optimizer: adam.clone().init(),
+            critic_optimizer: adam.clone().init(),
             n_updates: 0,
             obs_dim,
             action_dim,
@@ -123,27 +129,44 @@ impl Td3 {
         let critic_loss = self
             .critics
             .iter()
-            .map(|q| (q.forward(obs.clone(), actions.clone()) - target_q.clone()).powi_scalar(2).mean())
+            .map(|q| {
+                (q.forward(obs.clone(), actions.clone()) - target_q.clone())
+                    .powi_scalar(2)
+                    .mean()
+            })
             .reduce(|a, b| a + b)
             .ok_or(RlError::NoCritic)?;
         let critic_value = scalar(critic_loss.clone(), "critic")?;
         let grads = GradientsParams::from_grads(critic_loss.backward(), &self.critics);
-        self.critics = self.critic_optimizer.step(c.learning_rate, self.critics.clone(), grads);
+        // Taken, not cloned: the optimiser then owns the only reference and updates in place.
+        self.critics =
+            self.critic_optimizer
+                .step(c.learning_rate, std::mem::take(&mut self.critics), grads);
 
         // Delayed policy update: the actor maximises Q_1(s, π(s)); then the targets move.
         self.n_updates += 1;
         let mut actor_value = None;
         if self.n_updates % c.policy_delay == 0 {
             let pi = self.actor.forward(obs.clone());
-            let mut actor_loss = self.critics[0].forward(obs, pi.clone()).mean().neg();
+            // The critic is held fixed here: its parameters leave the graph (`no_grad`), so the
+            // backward pass computes ∂Q/∂a for the actor and skips the critic's weight gradients
+            // that the actor step would throw away.
+            let q1 = self.critics[0].clone().no_grad();
+            let mut actor_loss = q1.forward(obs, pi.clone()).mean().neg();
             if c.action_l2 > 0.0 {
                 actor_loss = actor_loss + pi.powi_scalar(2).mean().mul_scalar(c.action_l2);
             }
             actor_value = Some(scalar(actor_loss.clone(), "actor")?);
             let grads = GradientsParams::from_grads(actor_loss.backward(), &self.actor);
-            self.actor = self.actor_optimizer.step(c.learning_rate, self.actor.clone(), grads);
+            self.actor = self
+                .actor_optimizer
+                .step(c.learning_rate, self.actor.clone(), grads);
             self.actor_inference = self.actor.valid();
-            self.critics_target = soft::critics(std::mem::take(&mut self.critics_target), &self.critics, c.tau);
+            self.critics_target = soft::critics(
+                std::mem::take(&mut self.critics_target),
+                &self.critics,
+                c.tau,
+            );
             self.actor_target = soft::actor(self.actor_target.clone(), &self.actor, c.tau);
         }
         Ok(Losses {
@@ -187,7 +210,12 @@ impl Td3 {
     /// Replaces the networks and optimiser states (a checkpoint).
     pub(crate) fn restore(
         &mut self,
-        nets: (DeterministicActor, DeterministicActor, Vec<Critic>, Vec<Critic>),
+        nets: (
+            DeterministicActor,
+            DeterministicActor,
+            Vec<Critic>,
+            Vec<Critic>,
+        ),
         optimizers: (ModuleOptimizer, ModuleOptimizer),
         n_updates: u64,
     ) {

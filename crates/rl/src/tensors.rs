@@ -14,7 +14,9 @@ pub fn matrix(values: &[f32], rows: usize, cols: usize, device: &Device) -> Tens
 
 /// A `[rows, cols]` tensor of standard normal draws.
 pub fn standard_normal(rows: usize, cols: usize, rng: &mut impl Rng, device: &Device) -> Tensor<2> {
-    let values: Vec<f32> = (0..rows * cols).map(|_| StandardNormal.sample(rng)).collect();
+    let values: Vec<f32> = (0..rows * cols)
+        .map(|_| StandardNormal.sample(rng))
+        .collect();
     matrix(&values, rows, cols, device)
 }
 
@@ -24,13 +26,18 @@ pub fn scalar(t: Tensor<1>, what: &'static str) -> Result<f32, RlError> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(RlError::NonFiniteLoss { loss: what, value: v })
+        Err(RlError::NonFiniteLoss {
+            loss: what,
+            value: v,
+        })
     }
 }
 
 /// The values of a tensor.
 pub fn values<const D: usize>(t: Tensor<D>) -> Result<Vec<f32>, RlError> {
-    t.into_data().try_to_vec::<f32>().map_err(|e| RlError::Backend {
-        message: format!("{e:?}"),
-    })
+    t.into_data()
+        .try_to_vec::<f32>()
+        .map_err(|e| RlError::Backend {
+            message: format!("{e:?}"),
+        })
 }

@@ -98,13 +98,22 @@ impl<E: GoalEnv> Trainer<E> {
     ///
     /// # Errors
     /// Spaces that do not fit (actions must be `[-1, 1]`), or the first reset failing.
-    pub fn new(mut env: E, config: AlgoConfig, seed: u64, device: &Device) -> Result<Self, RlError> {
+    pub fn new(
+        mut env: E,
+        config: AlgoConfig,
+        seed: u64,
+        device: &Device,
+    ) -> Result<Self, RlError> {
         config.validate()?;
         let spaces = env.spaces();
         let action_dim = spaces.action.dim();
-        if action_dim == 0 || spaces.action.low.iter().any(|&l| l != -1.0) || spaces.action.high.iter().any(|&h| h != 1.0) {
+        if action_dim == 0
+            || spaces.action.low.iter().any(|&l| l != -1.0)
+            || spaces.action.high.iter().any(|&h| h != 1.0)
+        {
             return Err(RlError::Spaces {
-                reason: "actions must be a non-empty box [-1, 1]^n (rescale in the environment)".into(),
+                reason: "actions must be a non-empty box [-1, 1]^n (rescale in the environment)"
+                    .into(),
             });
         }
         let layout = layout_for(&config, spaces.goal.dim(), spaces.observation.dim());
@@ -113,7 +122,13 @@ impl<E: GoalEnv> Trainer<E> {
         let mut net_rng = Xoshiro256PlusPlus::seed_from_u64(episode_seed(seed, u64::MAX));
         let agent = Agent::new(&config, input_dim, action_dim, device, &mut net_rng);
         let buffer = match config.her {
-            Some(her) => ReplayBuffer::with_her(config.buffer_size, input_dim, action_dim, layout.goal_dim, her),
+            Some(her) => ReplayBuffer::with_her(
+                config.buffer_size,
+                input_dim,
+                action_dim,
+                layout.goal_dim,
+                her,
+            ),
             None => ReplayBuffer::new(config.buffer_size, input_dim, action_dim),
         };
         let (obs, _) = env.reset(Some(episode_seed(seed, 0)))?;
@@ -148,7 +163,9 @@ impl<E: GoalEnv> Trainer<E> {
     /// then (Table A1 only) a uniformly random action with probability `random_eps`.
     fn exploration_action(&mut self) -> Result<Vec<f32>, RlError> {
         let mut action = if self.num_timesteps < self.config.learning_starts {
-            (0..self.action_dim).map(|_| self.rng.random_range(-1.0..=1.0f32)).collect()
+            (0..self.action_dim)
+                .map(|_| self.rng.random_range(-1.0..=1.0f32))
+                .collect()
         } else {
             self.agent.act(&self.flat_obs, false, &mut self.rng)?
         };
@@ -200,11 +217,14 @@ impl<E: GoalEnv> Trainer<E> {
             if self.history.len() == STATS_WINDOW {
                 self.history.pop_front();
             }
-            self.history.push_back((end.success, end.reward, end.length));
+            self.history
+                .push_back((end.success, end.reward, end.length));
             outcome.episode = Some(end);
             self.ep_reward = 0.0;
             self.ep_length = 0;
-            let (obs, _) = self.env.reset(Some(episode_seed(self.seed, self.episodes)))?;
+            let (obs, _) = self
+                .env
+                .reset(Some(episode_seed(self.seed, self.episodes)))?;
             self.obs = obs;
         } else {
             // The classic slip: carry the new observation forward.
@@ -213,11 +233,19 @@ impl<E: GoalEnv> Trainer<E> {
         self.flat_obs.clear();
         self.layout.write(&self.obs, &mut self.flat_obs);
 
-        if self.num_timesteps > self.config.learning_starts && self.num_timesteps % self.config.train_freq == 0 {
+        if self.num_timesteps > self.config.learning_starts
+            && self.num_timesteps % self.config.train_freq == 0
+        {
             for _ in 0..self.config.gradient_steps {
                 let env = &self.env;
-                let reward = |achieved: &[f32], desired: &[f32]| env.compute_reward(achieved, desired, None);
-                if !self.buffer.sample(self.config.batch_size, &mut self.rng, &reward, &mut self.batch) {
+                let reward =
+                    |achieved: &[f32], desired: &[f32]| env.compute_reward(achieved, desired, None);
+                if !self.buffer.sample(
+                    self.config.batch_size,
+                    &mut self.rng,
+                    &reward,
+                    &mut self.batch,
+                ) {
                     break;
                 }
                 outcome.losses = Some(self.agent.update(&self.batch, &mut self.rng)?);
@@ -289,7 +317,11 @@ impl<E: GoalEnv> Trainer<E> {
     ///
     /// # Errors
     /// As [`Trainer::step`].
-    pub fn learn(&mut self, total: u64, mut callback: impl FnMut(&Self, &StepOutcome) -> bool) -> Result<(), RlError> {
+    pub fn learn(
+        &mut self,
+        total: u64,
+        mut callback: impl FnMut(&Self, &StepOutcome) -> bool,
+    ) -> Result<(), RlError> {
         while self.num_timesteps < total {
             let outcome = self.step()?;
             if !callback(self, &outcome) {
@@ -304,7 +336,9 @@ impl<E: GoalEnv> Trainer<E> {
     /// # Errors
     /// The reset failing.
     pub fn restart_episode(&mut self) -> Result<(), RlError> {
-        let (obs, _) = self.env.reset(Some(episode_seed(self.seed, self.episodes)))?;
+        let (obs, _) = self
+            .env
+            .reset(Some(episode_seed(self.seed, self.episodes)))?;
         self.obs = obs;
         self.ep_reward = 0.0;
         self.ep_length = 0;

@@ -14,7 +14,10 @@ fn device() -> Device {
 
 fn small(algo: Algo, her: bool, steps: u64) -> AlgoConfig {
     let mut o = Table::new();
-    o.insert("net_arch".into(), Value::Array(vec![Value::Integer(64), Value::Integer(64)]));
+    o.insert(
+        "net_arch".into(),
+        Value::Array(vec![Value::Integer(64), Value::Integer(64)]),
+    );
     o.insert("batch_size".into(), Value::Integer(64));
     o.insert("learning_starts".into(), Value::Integer(200));
     o.insert("total_timesteps".into(), Value::Integer(steps as i64));
@@ -33,7 +36,12 @@ fn success_after<E: gym::GoalEnv>(env: E, config: AlgoConfig, seed: u64) -> f32 
 fn every_algorithm_learns_point_reach() {
     let rates: Vec<(Algo, f32)> = [Algo::Td3, Algo::Ddpg, Algo::Sac]
         .into_iter()
-        .map(|algo| (algo, success_after(PointReach::new(), small(algo, false, 6000), 1)))
+        .map(|algo| {
+            (
+                algo,
+                success_after(PointReach::new(), small(algo, false, 6000), 1),
+            )
+        })
         .collect();
     for (algo, rate) in &rates {
         println!("{algo}: success over the last 100 episodes after 6000 steps: {rate:.2}");
@@ -53,7 +61,9 @@ fn greedy_success<E: gym::GoalEnv>(trainer: &Trainer<E>, mut env: E, episodes: u
         loop {
             let mut x = Vec::new();
             layout.write(&obs, &mut x);
-            let step = env.step(&trainer.agent().act(&x, true, &mut rng).expect("act")).expect("step");
+            let step = env
+                .step(&trainer.agent().act(&x, true, &mut rng).expect("act"))
+                .expect("step");
             if step.done() {
                 successes += u32::from(step.terminated);
                 break;
@@ -72,19 +82,37 @@ fn her_solves_bit_flipping_that_plain_td3_cannot() {
     for seed in [2, 3] {
         let mut rates = Vec::new();
         for her in [true, false] {
-            let mut trainer = Trainer::new(BitFlipping::new(bits), small(Algo::Td3, her, 10_000), seed, &device()).expect("trainer");
+            let mut trainer = Trainer::new(
+                BitFlipping::new(bits),
+                small(Algo::Td3, her, 10_000),
+                seed,
+                &device(),
+            )
+            .expect("trainer");
             trainer.learn(10_000, |_, _| true).expect("learn");
             rates.push(greedy_success(&trainer, BitFlipping::new(bits), 200));
         }
-        println!("{bits}-bit flipping, seed {seed}, greedy success after 10000 steps: TD3+HER {:.2}, TD3 {:.2}", rates[0], rates[1]);
-        assert!(rates[0] >= 0.9, "seed {seed}: HER reached only {}", rates[0]);
-        assert!(rates[1] <= 0.3, "seed {seed}: plain TD3 reached {}", rates[1]);
+        println!(
+            "{bits}-bit flipping, seed {seed}, greedy success after 10000 steps: TD3+HER {:.2}, TD3 {:.2}",
+            rates[0], rates[1]
+        );
+        assert!(
+            rates[0] >= 0.9,
+            "seed {seed}: HER reached only {}",
+            rates[0]
+        );
+        assert!(
+            rates[1] <= 0.3,
+            "seed {seed}: plain TD3 reached {}",
+            rates[1]
+        );
     }
 }
 
 /// Actions and losses of the first `steps` steps.
 fn trace(algo: Algo, her: bool, seed: u64, steps: u64) -> Vec<f32> {
-    let mut trainer = Trainer::new(PointReach::new(), small(algo, her, steps), seed, &device()).expect("trainer");
+    let mut trainer =
+        Trainer::new(PointReach::new(), small(algo, her, steps), seed, &device()).expect("trainer");
     let mut out = Vec::new();
     trainer
         .learn(steps, |t, o| {
@@ -97,7 +125,16 @@ fn trace(algo: Algo, her: bool, seed: u64, steps: u64) -> Vec<f32> {
         })
         .expect("learn");
     let obs = vec![0.1; trainer.layout().input_dim()];
-    out.extend(trainer.agent().act(&obs, true, &mut rand::rngs::Xoshiro256PlusPlus::from_seed_u64(0)).expect("act"));
+    out.extend(
+        trainer
+            .agent()
+            .act(
+                &obs,
+                true,
+                &mut rand::rngs::Xoshiro256PlusPlus::from_seed_u64(0),
+            )
+            .expect("act"),
+    );
     out
 }
 
@@ -117,7 +154,12 @@ fn the_same_seed_gives_identical_actions_and_losses() {
         let a = trace(algo, her, 5, 400);
         let b = trace(algo, her, 5, 400);
         let c = trace(algo, her, 6, 400);
-        assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan())), "{algo}: runs differ");
+        assert!(
+            a.iter()
+                .zip(&b)
+                .all(|(x, y)| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan())),
+            "{algo}: runs differ"
+        );
         assert_eq!(a.len(), b.len());
         assert!(a != c, "{algo}: different seeds gave the same run");
     }
@@ -127,21 +169,30 @@ fn the_same_seed_gives_identical_actions_and_losses() {
 fn a_checkpoint_restores_the_run_exactly() {
     for (algo, her) in [(Algo::Td3, true), (Algo::Sac, false)] {
         let config = small(algo, her, 900);
-        let mut original = Trainer::new(PointReach::new(), config.clone(), 3, &device()).expect("trainer");
+        let mut original =
+            Trainer::new(PointReach::new(), config.clone(), 3, &device()).expect("trainer");
         // Run to an episode boundary past learning_starts.
         while original.num_timesteps() < 500 || !original.at_episode_start() {
             original.step().expect("step");
         }
         let checkpoint = original.checkpoint().expect("checkpoint");
-        let mut restored = Trainer::new(PointReach::new(), config.clone(), 3, &device()).expect("trainer");
+        let mut restored =
+            Trainer::new(PointReach::new(), config.clone(), 3, &device()).expect("trainer");
         restored.restore(&checkpoint).expect("restore");
         for _ in 0..100 {
-            let (x, y) = (original.step().expect("step"), restored.step().expect("step"));
+            let (x, y) = (
+                original.step().expect("step"),
+                restored.step().expect("step"),
+            );
             assert_eq!(x, y, "{algo}: the restored run diverged");
         }
         // A checkpoint of another configuration is refused.
-        let mut other = Trainer::new(PointReach::new(), small(algo, !her, 900), 3, &device()).expect("trainer");
-        assert!(matches!(other.restore(&checkpoint), Err(RlError::Checkpoint { .. })));
+        let mut other =
+            Trainer::new(PointReach::new(), small(algo, !her, 900), 3, &device()).expect("trainer");
+        assert!(matches!(
+            other.restore(&checkpoint),
+            Err(RlError::Checkpoint { .. })
+        ));
     }
 }
 
@@ -159,7 +210,10 @@ fn a_nan_loss_stops_before_any_update() {
         size: 4,
     };
     let before = agent.act(&[0.1; 6], true, &mut rng).expect("act");
-    assert!(matches!(agent.update(&batch, &mut rng), Err(RlError::NonFiniteLoss { loss: "critic", .. })));
+    assert!(matches!(
+        agent.update(&batch, &mut rng),
+        Err(RlError::NonFiniteLoss { loss: "critic", .. })
+    ));
     assert_eq!(agent.n_updates(), 0);
     assert_eq!(agent.act(&[0.1; 6], true, &mut rng).expect("act"), before);
 }
@@ -175,7 +229,13 @@ fn polyak_moves_the_targets_toward_the_online_networks() {
     let flat = |m: &policy::DeterministicActor| -> Vec<f32> {
         let mut v = Vec::new();
         for l in &m.net.layers {
-            v.extend(l.weight.val().into_data().try_to_vec::<f32>().expect("weights"));
+            v.extend(
+                l.weight
+                    .val()
+                    .into_data()
+                    .try_to_vec::<f32>()
+                    .expect("weights"),
+            );
         }
         v
     };
@@ -191,10 +251,18 @@ fn polyak_moves_the_targets_toward_the_online_networks() {
     };
     // Two updates: the policy delay of 2 makes the second one move actor and targets.
     td3.update(&batch, &mut rng).expect("update");
-    assert_eq!(flat(td3.actor_target()), target0, "no target update before the delay");
+    assert_eq!(
+        flat(td3.actor_target()),
+        target0,
+        "no target update before the delay"
+    );
     td3.update(&batch, &mut rng).expect("update");
     let (online, target) = (flat(td3.actor()), flat(td3.actor_target()));
-    let moved = target.iter().zip(&target0).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+    let moved = target
+        .iter()
+        .zip(&target0)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max);
     assert!(moved > 0.0, "the target did not move");
     // θ' = (1 − τ) θ'_0 + τ θ exactly (up to f32 rounding).
     for ((t, t0), o) in target.iter().zip(&target0).zip(&online) {

@@ -83,8 +83,7 @@ pub fn builtin_files(id: &str) -> Option<(&'static str, &'static str)> {
 /// # Errors
 /// [`SpecError::UnknownRobot`] for an id not in [`BUILTIN`].
 pub fn builtin(id: &str) -> Result<RobotPackage, SpecError> {
-    let (urdf, spec) = builtin_files(id).ok_or_else(|| SpecError::UnknownRobot {
-        id: id.to_owned(),
-    })?;
+    let (urdf, spec) =
+        builtin_files(id).ok_or_else(|| SpecError::UnknownRobot { id: id.to_owned() })?;
     RobotPackage::from_strs(urdf, spec)
 }

@@ -266,7 +266,11 @@ impl ReachSpec {
         let raw: RawSpec = toml::from_str(text).map_err(|e| SpecError::Toml {
             message: e.to_string(),
         })?;
-        let base = raw.base_transform.as_ref().map(|m| base_matrix(m)).transpose()?;
+        let base = raw
+            .base_transform
+            .as_ref()
+            .map(|m| base_matrix(m))
+            .transpose()?;
         let mut self_pairs = Vec::new();
         let mut self_pair_names = Vec::new();
         for [a, b] in &raw.collision.self_pairs {
@@ -398,7 +402,10 @@ fn base_matrix(rows: &[Vec<f64>]) -> Result<DAffine3, SpecError> {
 fn aabb(env: EnvId, which: &'static str, raw: &RawBox) -> Result<Aabb, SpecError> {
     finite(|| format!("{env}.{which}.min"), &raw.min)?;
     finite(|| format!("{env}.{which}.max"), &raw.max)?;
-    for (axis, (min, max)) in ['x', 'y', 'z'].into_iter().zip(raw.min.into_iter().zip(raw.max)) {
+    for (axis, (min, max)) in ['x', 'y', 'z']
+        .into_iter()
+        .zip(raw.min.into_iter().zip(raw.max))
+    {
         if max <= min {
             return Err(SpecError::EmptyBox {
                 env,
@@ -451,7 +458,10 @@ fn env_spec(id: EnvId, raw: &RawEnv, robot: &Robot) -> Result<EnvSpec, SpecError
     if !search_box.contains_box(&target_box) {
         return Err(SpecError::TargetBoxOutsideSearchBox { env: id });
     }
-    finite(|| format!("{id}.distance_threshold"), &[raw.distance_threshold])?;
+    finite(
+        || format!("{id}.distance_threshold"),
+        &[raw.distance_threshold],
+    )?;
     if raw.distance_threshold <= 0.0 {
         return Err(SpecError::InvalidValue {
             field: format!("{id}.distance_threshold"),

@@ -38,7 +38,8 @@ fn matmul_gflops(n: usize) -> f64 {
 
 /// Floating-point operations of one update (multiply-adds × 2), for the paper's networks.
 fn update_flops(algo: Algo, batch: usize) -> f64 {
-    let mlp = |inp: usize, out: usize| -> f64 { (inp * 256 + 256 * 256 * 2 + 256 * out) as f64 * 2.0 };
+    let mlp =
+        |inp: usize, out: usize| -> f64 { (inp * 256 + 256 * 256 * 2 + 256 * out) as f64 * 2.0 };
     let (actor, critic) = (mlp(12, 3), mlp(15, 1));
     let b = batch as f64;
     match algo {
@@ -48,7 +49,9 @@ fn update_flops(algo: Algo, batch: usize) -> f64 {
         Algo::Ddpg => b * (actor + critic + 3.0 * critic + 3.0 * (actor + critic)),
         // actor sample (fwd+bwd) + next actor + 2 target critics + 2 critics (fwd+bwd) + 2
         // critics on π (fwd + bwd).
-        Algo::Sac => b * (3.0 * actor + actor + 2.0 * critic + 2.0 * 3.0 * critic + 2.0 * 3.0 * critic),
+        Algo::Sac => {
+            b * (3.0 * actor + actor + 2.0 * critic + 2.0 * 3.0 * critic + 2.0 * 3.0 * critic)
+        }
     }
 }
 
@@ -60,7 +63,9 @@ fn update_ms(algo: Algo) -> Result<(f64, f64)> {
     let n = config.batch_size;
     let batch = Batch {
         obs: (0..12 * n).map(|j| ((j * 31) % 17) as f32 * 0.05).collect(),
-        actions: (0..3 * n).map(|j| ((j * 7) % 11) as f32 * 0.1 - 0.5).collect(),
+        actions: (0..3 * n)
+            .map(|j| ((j * 7) % 11) as f32 * 0.1 - 0.5)
+            .collect(),
         rewards: vec![-0.3; n],
         next_obs: (0..12 * n).map(|j| ((j * 13) % 19) as f32 * 0.05).collect(),
         not_done: vec![1.0; n],
@@ -86,15 +91,23 @@ fn update_ms(algo: Algo) -> Result<(f64, f64)> {
 /// # Errors
 /// Environment or learner failures.
 pub fn run(quick: bool) -> Result<()> {
-    println!("## Learning (burn {}, flex CPU backend, simd + rayon + x86-v4)\n", "0.22.1");
+    println!(
+        "## Learning (burn {}, flex CPU backend, simd + x86-v4, one thread)\n",
+        "0.22.1"
+    );
     let g256 = matmul_gflops(256);
     let g1024 = matmul_gflops(1024);
     println!("matmul on flex in this run: 256³ {g256:.1} GFLOP/s, 1024³ {g1024:.1} GFLOP/s\n");
-    println!("| algorithm | ms per update (paper nets, batch 256) | GFLOP/s in the update | share of the 256³ matmul rate |");
+    println!(
+        "| algorithm | ms per update (paper nets, batch 256) | GFLOP/s in the update | share of the 256³ matmul rate |"
+    );
     println!("|---|---|---|---|");
     for algo in [Algo::Td3, Algo::Ddpg, Algo::Sac] {
         let (ms, gflops) = update_ms(algo)?;
-        println!("| {algo} | {ms:.2} | {gflops:.1} | {:.0} % |", 100.0 * gflops / g256);
+        println!(
+            "| {algo} | {ms:.2} | {gflops:.1} | {:.0} % |",
+            100.0 * gflops / g256
+        );
     }
 
     // Whole training: steps per second, and the wall time to a 0.98 success rate.
@@ -125,7 +138,9 @@ pub fn run(quick: bool) -> Result<()> {
         trainer.num_timesteps()
     );
     match reached {
-        Some((steps, secs)) => println!("first 100-episode success rate ≥ 0.98 after {steps} steps, {secs:.1} s of wall time"),
+        Some((steps, secs)) => println!(
+            "first 100-episode success rate ≥ 0.98 after {steps} steps, {secs:.1} s of wall time"
+        ),
         None => println!("the success rate did not reach 0.98 within {budget} steps"),
     }
     Ok(())

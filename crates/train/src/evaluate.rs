@@ -27,7 +27,8 @@ pub fn policy_dir(dir: &Path) -> Option<std::path::PathBuf> {
 /// # Errors
 /// Missing or malformed files, weights that do not fit.
 pub fn load(dir: &Path) -> Result<(Policy, ReachEnv, RunSettings)> {
-    let pdir = policy_dir(dir).with_context(|| format!("no policy.json in {} or its model/", dir.display()))?;
+    let pdir = policy_dir(dir)
+        .with_context(|| format!("no policy.json in {} or its model/", dir.display()))?;
     let policy = Policy::load_dir(&pdir, &Device::flex())?;
     let settings = RunSettings::from_env_json(&policy.meta().env, &policy.meta().algo)?;
     let env = ReachEnv::builtin(&settings.robot, settings.reach_config()?)?;
@@ -39,7 +40,12 @@ pub fn load(dir: &Path) -> Result<(Policy, ReachEnv, RunSettings)> {
 ///
 /// # Errors
 /// An environment or policy failure.
-pub fn evaluate(policy: &Policy, env: &mut ReachEnv, episodes: usize, seed: u64) -> Result<(PolicyMetrics, Vec<EvalEpisode>)> {
+pub fn evaluate(
+    policy: &Policy,
+    env: &mut ReachEnv,
+    episodes: usize,
+    seed: u64,
+) -> Result<(PolicyMetrics, Vec<EvalEpisode>)> {
     let mut out = Vec::with_capacity(episodes);
     for k in 0..episodes {
         let s = seed + k as u64;

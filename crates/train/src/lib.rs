@@ -29,7 +29,9 @@ pub fn reference_dir() -> Option<PathBuf> {
 
 /// The paper's training curve for a run, if the reference folder has it.
 pub fn paper_curve(env: &str, algo_name: &str, robot: &str) -> Option<PathBuf> {
-    let path = reference_dir()?.join("seed_curves").join(format!("{env}__{algo_name}__{robot}.csv"));
+    let path = reference_dir()?
+        .join("seed_curves")
+        .join(format!("{env}__{algo_name}__{robot}.csv"));
     path.is_file().then_some(path)
 }
 
@@ -54,7 +56,15 @@ pub fn plot_run(run_dir: &Path) -> Result<String> {
             dashed: true,
         });
     }
-    Ok(plot::success_svg(&format!("{} {} {}", s.robot, s.env.to_uppercase(), s.algo_name().to_uppercase()), &curves))
+    Ok(plot::success_svg(
+        &format!(
+            "{} {} {}",
+            s.robot,
+            s.env.to_uppercase(),
+            s.algo_name().to_uppercase()
+        ),
+        &curves,
+    ))
 }
 
 /// Exports a run's trained actor to `out` (by default `pretrained/<robot>/<env>/<algo>/`):
@@ -63,8 +73,14 @@ pub fn plot_run(run_dir: &Path) -> Result<String> {
 ///
 /// # Errors
 /// A run without a model, I/O failures.
-pub fn export(run_dir: &Path, out: &Path, episodes: usize, seed: u64) -> Result<(PolicyMetrics, LogMetrics)> {
-    let record: RunRecord = toml::from_str(&fs::read_to_string(run_dir.join("run.toml")).context("reading run.toml")?)?;
+pub fn export(
+    run_dir: &Path,
+    out: &Path,
+    episodes: usize,
+    seed: u64,
+) -> Result<(PolicyMetrics, LogMetrics)> {
+    let record: RunRecord =
+        toml::from_str(&fs::read_to_string(run_dir.join("run.toml")).context("reading run.toml")?)?;
     let (policy, mut env, settings) = evaluate::load(run_dir)?;
     let (figures, _) = evaluate::evaluate(&policy, &mut env, episodes, seed)?;
     let rows = metrics::read_log(&run_dir.join("progress.csv"))?;
@@ -86,9 +102,16 @@ pub fn export(run_dir: &Path, out: &Path, episodes: usize, seed: u64) -> Result<
             "paper": paper::tables_1_4(&settings.env, &algo, &settings.robot),
         },
     });
-    let weights = fs::read(evaluate::policy_dir(run_dir).context("model")?.join(&meta.weights))?;
+    let weights = fs::read(
+        evaluate::policy_dir(run_dir)
+            .context("model")?
+            .join(&meta.weights),
+    )?;
     write_atomic(&out.join(&meta.weights), &weights)?;
-    write_atomic(&out.join("policy.json"), serde_json::to_string_pretty(&meta)?.as_bytes())?;
+    write_atomic(
+        &out.join("policy.json"),
+        serde_json::to_string_pretty(&meta)?.as_bytes(),
+    )?;
     fs::copy(run_dir.join("run.toml"), out.join("run.toml"))?;
     fs::copy(run_dir.join("progress.csv"), out.join("progress.csv"))?;
     if let Ok(svg) = plot_run(run_dir) {
@@ -142,7 +165,9 @@ pub fn export(run_dir: &Path, out: &Path, episodes: usize, seed: u64) -> Result<
         plrew = fmt(paper14.map(|p| p[1]), 3),
         llen = fmt(log.mean_episode_length, 3),
         pllen = fmt(paper14.map(|p| p[2]), 3),
-        first = log.first_timestep_at_threshold.map_or("–".into(), |t| t.to_string()),
+        first = log
+            .first_timestep_at_threshold
+            .map_or("–".into(), |t| t.to_string()),
     );
     write_atomic(&out.join("README.md"), readme.as_bytes())?;
     Ok((figures, log))

@@ -19,7 +19,11 @@ use train::run::{TrainOptions, default_dir, train};
 use train::settings::RunSettings;
 
 #[derive(Parser)]
-#[command(name = "train", version, about = "Train, evaluate and export reachlab policies")]
+#[command(
+    name = "train",
+    version,
+    about = "Train, evaluate and export reachlab policies"
+)]
 #[command(args_conflicts_with_subcommands = true)]
 struct Cli {
     #[command(subcommand)]
@@ -136,7 +140,8 @@ fn repo_root() -> PathBuf {
 fn settings_from(args: &TrainArgs) -> Result<RunSettings> {
     let mut s = match &args.config {
         Some(path) => RunSettings::from_toml(
-            &std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?,
+            &std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?,
         )
         .with_context(|| format!("in {}", path.display()))?,
         None => {
@@ -163,10 +168,15 @@ fn settings_from(args: &TrainArgs) -> Result<RunSettings> {
         s.seed = v;
     }
     if let Some(v) = args.total_timesteps {
-        s.overrides.insert("total_timesteps".into(), toml::Value::Integer(i64::try_from(v)?));
+        s.overrides.insert(
+            "total_timesteps".into(),
+            toml::Value::Integer(i64::try_from(v)?),
+        );
     }
     for kv in &args.set {
-        let (key, value) = kv.split_once('=').with_context(|| format!("--set {kv}: expected key=value"))?;
+        let (key, value) = kv
+            .split_once('=')
+            .with_context(|| format!("--set {kv}: expected key=value"))?;
         let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value}"))
             .ok()
             .and_then(|t| t.get("v").cloned())
@@ -174,7 +184,11 @@ fn settings_from(args: &TrainArgs) -> Result<RunSettings> {
         s.overrides.insert(key.trim().to_owned(), value);
     }
     if robots::builtin_files(&s.robot).is_none() {
-        bail!("unknown robot `{}` (known: {})", s.robot, robots::BUILTIN.join(", "));
+        bail!(
+            "unknown robot `{}` (known: {})",
+            s.robot,
+            robots::BUILTIN.join(", ")
+        );
     }
     // Validate everything before touching the disk.
     s.algo_config()?;
@@ -214,18 +228,26 @@ fn main() -> Result<()> {
             json,
         }) => {
             let mut out = serde_json::Map::new();
-            let log_path = log.clone().or_else(|| dir.as_ref().map(|d| d.join("progress.csv")).filter(|p| p.is_file()));
+            let log_path = log.clone().or_else(|| {
+                dir.as_ref()
+                    .map(|d| d.join("progress.csv"))
+                    .filter(|p| p.is_file())
+            });
             if let Some(path) = log_path {
                 let env = match (&env, &dir) {
                     (Some(e), _) => e.clone(),
                     (None, Some(d)) if d.join("run.toml").is_file() => {
-                        let record: train::run::RunRecord = toml::from_str(&std::fs::read_to_string(d.join("run.toml"))?)?;
+                        let record: train::run::RunRecord =
+                            toml::from_str(&std::fs::read_to_string(d.join("run.toml"))?)?;
                         record.settings.env
                     }
                     _ => bail!("--env e1|e2 is needed to evaluate {}", path.display()),
                 };
                 let m = metrics::log_metrics(&metrics::read_log(&path)?, metrics::threshold(&env));
-                out.insert("percentage_successful_targets".into(), m.percentage_successful_targets.into());
+                out.insert(
+                    "percentage_successful_targets".into(),
+                    m.percentage_successful_targets.into(),
+                );
                 out.insert("training_log".into(), serde_json::to_value(&m)?);
             }
             if let Some(d) = &dir
@@ -236,7 +258,10 @@ fn main() -> Result<()> {
                 out.insert("success_rate".into(), m.success_rate.into());
                 out.insert("mean_reward".into(), m.mean_reward.into());
                 out.insert("mean_episode_length".into(), m.mean_episode_length.into());
-                out.insert("mean_abs_position_error".into(), m.mean_abs_position_error.into());
+                out.insert(
+                    "mean_abs_position_error".into(),
+                    m.mean_abs_position_error.into(),
+                );
                 out.insert("episodes".into(), m.episodes.into());
             }
             if out.is_empty() {
@@ -256,13 +281,25 @@ fn main() -> Result<()> {
             episodes,
             seed,
         }) => {
-            let record: train::run::RunRecord =
-                toml::from_str(&std::fs::read_to_string(run_dir.join("run.toml")).context("reading run.toml")?)?;
+            let record: train::run::RunRecord = toml::from_str(
+                &std::fs::read_to_string(run_dir.join("run.toml")).context("reading run.toml")?,
+            )?;
             let s = &record.settings;
-            let out = out.unwrap_or_else(|| repo_root().join("pretrained").join(&s.robot).join(&s.env).join(s.algo_name()));
+            let out = out.unwrap_or_else(|| {
+                repo_root()
+                    .join("pretrained")
+                    .join(&s.robot)
+                    .join(&s.env)
+                    .join(s.algo_name())
+            });
             let (figures, log) = train::export(&run_dir, &out, episodes, seed)?;
             println!("exported to {}", out.display());
-            println!("{}", serde_json::to_string_pretty(&serde_json::json!({"random_targets": figures, "training_log": log}))?);
+            println!(
+                "{}",
+                serde_json::to_string_pretty(
+                    &serde_json::json!({"random_targets": figures, "training_log": log})
+                )?
+            );
         }
         Some(Command::Bench { quick }) => train::bench::run(quick)?,
         Some(Command::Plot { run_dir, out }) => {

@@ -32,7 +32,8 @@ pub struct LogRow {
 /// # Errors
 /// A missing file or column, an unparsable number.
 pub fn read_log(path: &Path) -> Result<Vec<LogRow>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     parse_log(&text).with_context(|| format!("parsing {}", path.display()))
 }
 
@@ -42,7 +43,12 @@ pub fn read_log(path: &Path) -> Result<Vec<LogRow>> {
 /// A missing column or an unparsable number.
 pub fn parse_log(text: &str) -> Result<Vec<LogRow>> {
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-    let header: Vec<&str> = lines.next().context("empty log")?.split(',').map(str::trim).collect();
+    let header: Vec<&str> = lines
+        .next()
+        .context("empty log")?
+        .split(',')
+        .map(str::trim)
+        .collect();
     let column = |names: &[&str]| -> Result<usize> {
         header
             .iter()
@@ -78,7 +84,11 @@ pub fn parse_log(text: &str) -> Result<Vec<LogRow>> {
 
 /// The paper's success threshold of a log: 0.98 in E1, 0.80 in E2.
 pub fn threshold(env: &str) -> f64 {
-    if env.eq_ignore_ascii_case("e2") { 0.80 } else { 0.98 }
+    if env.eq_ignore_ascii_case("e2") {
+        0.80
+    } else {
+        0.98
+    }
 }
 
 /// Tables 1–4 metrics of a training log.
@@ -178,14 +188,22 @@ mod tests {
             ep_rew_mean: r,
             ep_len_mean: l,
         };
-        let rows = [row(10, 0.5, -2.0, 9.0), row(20, 0.99, -1.0, 6.0), row(30, 0.97, -0.5, 5.0), row(40, 1.0, -0.5, 4.0)];
+        let rows = [
+            row(10, 0.5, -2.0, 9.0),
+            row(20, 0.99, -1.0, 6.0),
+            row(30, 0.97, -0.5, 5.0),
+            row(40, 1.0, -0.5, 4.0),
+        ];
         let m = log_metrics(&rows, 0.98);
         assert_eq!(m.percentage_successful_targets, 50.0);
         assert_eq!(m.first_timestep_at_threshold, Some(20));
         assert!((m.mean_reward.unwrap() - (-2.0 / 3.0)).abs() < 1e-12);
         assert_eq!(m.mean_episode_length, Some(5.0));
         let none = log_metrics(&rows[..1], 0.98);
-        assert_eq!((none.mean_reward, none.percentage_successful_targets), (None, 0.0));
+        assert_eq!(
+            (none.mean_reward, none.percentage_successful_targets),
+            (None, 0.0)
+        );
     }
 
     #[test]
@@ -198,7 +216,10 @@ mod tests {
             position_error: error,
         };
         let m = policy_metrics(&[e(true, -1.0, 4, 0.004), e(false, -9.0, 100, 0.2)]);
-        assert_eq!((m.success_rate, m.mean_reward, m.mean_episode_length), (0.5, -0.5, 2.0));
+        assert_eq!(
+            (m.success_rate, m.mean_reward, m.mean_episode_length),
+            (0.5, -0.5, 2.0)
+        );
         assert!((m.mean_abs_position_error - 0.002).abs() < 1e-12);
     }
 

@@ -99,11 +99,13 @@ pub fn git_commit() -> String {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = path.with_extension("tmp");
     {
-        let mut f = fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        let mut f =
+            fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         f.write_all(bytes)?;
         f.sync_all()?;
     }
-    fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+    fs::rename(&tmp, path)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
 }
 
 fn write_checkpoint(dir: &Path, checkpoint: &Checkpoint, steps: u64) -> Result<()> {
@@ -138,7 +140,8 @@ fn write_checkpoint(dir: &Path, checkpoint: &Checkpoint, steps: u64) -> Result<(
 }
 
 fn read_checkpoint(dir: &Path) -> Result<Checkpoint> {
-    let name = fs::read_to_string(dir.join("latest")).context("the run has no checkpoint to resume from")?;
+    let name = fs::read_to_string(dir.join("latest"))
+        .context("the run has no checkpoint to resume from")?;
     let cdir = dir.join(name.trim());
     let mut files = Vec::new();
     for entry in fs::read_dir(&cdir).with_context(|| format!("reading {}", cdir.display()))? {
@@ -153,7 +156,12 @@ fn read_checkpoint(dir: &Path) -> Result<Checkpoint> {
 ///
 /// # Errors
 /// I/O or serialisation failures.
-pub fn write_model(dir: &Path, trainer: &Trainer<ReachEnv>, record: &RunRecord, evaluation: serde_json::Value) -> Result<()> {
+pub fn write_model(
+    dir: &Path,
+    trainer: &Trainer<ReachEnv>,
+    record: &RunRecord,
+    evaluation: serde_json::Value,
+) -> Result<()> {
     fs::create_dir_all(dir)?;
     let (actor, network) = trainer.agent().export_actor(&record.resolved.net_arch);
     let weights = actor.to_bytes()?;
@@ -180,14 +188,24 @@ pub fn write_model(dir: &Path, trainer: &Trainer<ReachEnv>, record: &RunRecord, 
         git_commit: record.git_commit.clone(),
         evaluation,
     };
-    write_atomic(&dir.join("policy.json"), serde_json::to_string_pretty(&meta)?.as_bytes())
+    write_atomic(
+        &dir.join("policy.json"),
+        serde_json::to_string_pretty(&meta)?.as_bytes(),
+    )
 }
 
 fn csv_header() -> &'static str {
     "time/total_timesteps,time/episodes,time/time_elapsed,time/fps,rollout/success_rate,rollout/ep_rew_mean,rollout/ep_len_mean,train/n_updates,train/critic_loss,train/actor_loss,train/ent_coef,train/learning_rate"
 }
 
-fn csv_row(s: &RolloutStats, elapsed: f64, fps: f64, n_updates: u64, losses: &Option<Losses>, lr: f64) -> String {
+fn csv_row(
+    s: &RolloutStats,
+    elapsed: f64,
+    fps: f64,
+    n_updates: u64,
+    losses: &Option<Losses>,
+    lr: f64,
+) -> String {
     let opt = |v: Option<f32>| v.map(|x| x.to_string()).unwrap_or_default();
     format!(
         "{},{},{:.3},{:.1},{},{},{},{},{},{},{},{}",
@@ -226,16 +244,25 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
 
     let record_path = dir.join("run.toml");
     if options.resume {
-        let text = fs::read_to_string(&record_path).with_context(|| format!("reading {}", record_path.display()))?;
+        let text = fs::read_to_string(&record_path)
+            .with_context(|| format!("reading {}", record_path.display()))?;
         let previous: RunRecord = toml::from_str(&text).context("parsing run.toml")?;
         // Everything must match but the step budget (resuming to train longer is fine).
         let mut same = previous.settings.clone();
         same.overrides.clone_from(&record.settings.overrides);
         let settings_equal = same == record.settings
-            && previous.settings.overrides.iter().filter(|(k, _)| *k != "total_timesteps").eq(
-                record.settings.overrides.iter().filter(|(k, _)| *k != "total_timesteps"),
-            );
-        if !(settings_equal && previous.resolved.same_learning(&record.resolved)) && !options.force {
+            && previous
+                .settings
+                .overrides
+                .iter()
+                .filter(|(k, _)| *k != "total_timesteps")
+                .eq(record
+                    .settings
+                    .overrides
+                    .iter()
+                    .filter(|(k, _)| *k != "total_timesteps"));
+        if !(settings_equal && previous.resolved.same_learning(&record.resolved)) && !options.force
+        {
             bail!(
                 "the settings differ from the run's ({}): resuming would mix two experiments; pass --force to resume anyway",
                 record_path.display()
@@ -246,7 +273,10 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
         write_atomic(&record_path, toml::to_string_pretty(&record)?.as_bytes())?;
     } else {
         if record_path.exists() && !options.force {
-            bail!("{} already holds a run: pass --resume to continue it or --force to start over", dir.display());
+            bail!(
+                "{} already holds a run: pass --resume to continue it or --force to start over",
+                dir.display()
+            );
         }
         // Only ever clear a directory that holds a run.
         if options.force && record_path.exists() {
@@ -254,13 +284,22 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
         }
         fs::create_dir_all(dir)?;
         write_atomic(&record_path, toml::to_string_pretty(&record)?.as_bytes())?;
-        write_atomic(&dir.join("progress.csv"), format!("{}\n", csv_header()).as_bytes())?;
+        write_atomic(
+            &dir.join("progress.csv"),
+            format!("{}\n", csv_header()).as_bytes(),
+        )?;
     }
-    let mut csv = fs::OpenOptions::new().append(true).open(dir.join("progress.csv"))?;
+    let mut csv = fs::OpenOptions::new()
+        .append(true)
+        .open(dir.join("progress.csv"))?;
 
     let total = algo_config.total_timesteps;
     let threshold = metrics::threshold(&settings.env);
-    let pb = if options.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
+    let pb = if options.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(total)
+    };
     pb.set_style(
         ProgressStyle::with_template("{bar:30} {pos}/{len} steps  {per_sec}  ETA {eta}  {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
@@ -290,13 +329,25 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
         }
         if let Some(end) = outcome.episode {
             let stats = trainer.stats();
-            if reached.is_none() && stats.success_rate as f64 >= threshold && stats.episodes >= 100 {
+            if reached.is_none() && stats.success_rate as f64 >= threshold && stats.episodes >= 100
+            {
                 reached = Some((stats.timesteps, start.elapsed().as_secs_f64()));
             }
             if end.count % LOG_INTERVAL == 0 {
                 let elapsed = start.elapsed().as_secs_f64();
                 let fps = (stats.timesteps - start_steps) as f64 / elapsed.max(1e-9);
-                writeln!(csv, "{}", csv_row(&stats, elapsed, fps, trainer.agent().n_updates(), &last_losses, algo_config.learning_rate))?;
+                writeln!(
+                    csv,
+                    "{}",
+                    csv_row(
+                        &stats,
+                        elapsed,
+                        fps,
+                        trainer.agent().n_updates(),
+                        &last_losses,
+                        algo_config.learning_rate
+                    )
+                )?;
                 pb.set_message(format!(
                     "success {:.2}  reward {:.3}  length {:.1}",
                     stats.success_rate, stats.ep_rew_mean, stats.ep_len_mean
@@ -334,7 +385,10 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
         final_ep_rew_mean: stats.ep_rew_mean,
         final_ep_len_mean: stats.ep_len_mean,
     };
-    write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    write_atomic(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
     Ok(summary)
 }
 

@@ -112,7 +112,11 @@ impl RunSettings {
 
     /// `td3`, `td3_her`, … (the paper's naming).
     pub fn algo_name(&self) -> String {
-        if self.her { format!("{}_her", self.algo) } else { self.algo.clone() }
+        if self.her {
+            format!("{}_her", self.algo)
+        } else {
+            self.algo.clone()
+        }
     }
 
     /// The resolved hyperparameters.
@@ -125,7 +129,12 @@ impl RunSettings {
             "paper-table-a1" => rl::config::PAPER_TABLE_A1,
             other => bail!("unknown preset `{other}` (paper-code or paper-table-a1)"),
         };
-        Ok(AlgoConfig::resolve(text, self.algo()?, self.her, &self.overrides)?)
+        Ok(AlgoConfig::resolve(
+            text,
+            self.algo()?,
+            self.her,
+            &self.overrides,
+        )?)
     }
 
     /// The environment settings.
@@ -150,14 +159,23 @@ impl RunSettings {
         config.keep_state_on_rejection = o.keep_state_on_rejection;
         config.max_episode_steps = o.max_episode_steps;
         if !(o.action_step_factor.is_finite() && o.action_step_factor > 0.0) {
-            bail!("env_options.action_step_factor = {}: must be positive", o.action_step_factor);
+            bail!(
+                "env_options.action_step_factor = {}: must be positive",
+                o.action_step_factor
+            );
         }
         Ok(config)
     }
 
     /// The default run directory name `runs/<robot>__<env>__<algo>__<seed>`.
     pub fn run_name(&self) -> String {
-        format!("{}__{}__{}__{}", self.robot, self.env, self.algo_name(), self.seed)
+        format!(
+            "{}__{}__{}__{}",
+            self.robot,
+            self.env,
+            self.algo_name(),
+            self.seed
+        )
     }
 
     /// The environment section of a policy file: enough to rebuild the environment.
@@ -176,7 +194,8 @@ impl RunSettings {
     pub fn from_env_json(value: &serde_json::Value, algo: &str) -> Result<Self> {
         let robot = value["robot"].as_str().context("env.robot")?;
         let env = value["env"].as_str().context("env.env")?;
-        let options: EnvOptions = serde_json::from_value(value["options"].clone()).context("env.options")?;
+        let options: EnvOptions =
+            serde_json::from_value(value["options"].clone()).context("env.options")?;
         let (algo, her) = match algo.strip_suffix("_her") {
             Some(a) => (a, true),
             None => (algo, false),

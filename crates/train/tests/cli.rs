@@ -12,33 +12,67 @@ fn train() -> Command {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("reachlab-train-test-{}-{name}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("reachlab-train-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir
 }
 
 fn run(args: &[&str]) -> (bool, String) {
     let out = train().args(args).output().expect("run train");
-    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
     (out.status.success(), text)
 }
 
 #[test]
 fn a_200_step_smoke_run_of_every_algorithm() {
-    for (algo, her) in [("td3", false), ("ddpg", false), ("sac", false), ("td3", true), ("ddpg", true), ("sac", true)] {
+    for (algo, her) in [
+        ("td3", false),
+        ("ddpg", false),
+        ("sac", false),
+        ("td3", true),
+        ("ddpg", true),
+        ("sac", true),
+    ] {
         let dir = scratch(&format!("{algo}-{her}"));
         let d = dir.to_string_lossy().into_owned();
-        let mut args = vec!["--robot", "ur3", "--env", "e2", "--algo", algo, "--total-timesteps", "200", "--run-dir", &d, "--quiet"];
+        let mut args = vec![
+            "--robot",
+            "ur3",
+            "--env",
+            "e2",
+            "--algo",
+            algo,
+            "--total-timesteps",
+            "200",
+            "--run-dir",
+            &d,
+            "--quiet",
+        ];
         if her {
             args.push("--her");
         }
         let (ok, text) = run(&args);
         assert!(ok, "{algo} her={her}: {text}");
-        for file in ["run.toml", "progress.csv", "summary.json", "latest", "model/policy.json", "model/actor.bpk"] {
+        for file in [
+            "run.toml",
+            "progress.csv",
+            "summary.json",
+            "latest",
+            "model/policy.json",
+            "model/actor.bpk",
+        ] {
             assert!(dir.join(file).exists(), "{algo}: {file} missing");
         }
         let (ok, text) = run(&["eval", &d, "--episodes", "2", "--json"]);
-        assert!(ok && text.contains("success_rate") && text.contains("percentage_successful_targets"), "{text}");
+        assert!(
+            ok && text.contains("success_rate") && text.contains("percentage_successful_targets"),
+            "{text}"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
@@ -47,14 +81,36 @@ fn a_200_step_smoke_run_of_every_algorithm() {
 fn resuming_checks_the_settings() {
     let dir = scratch("resume");
     let d = dir.to_string_lossy().into_owned();
-    let base = ["--robot", "epson_ls3_b401s", "--env", "e1", "--algo", "td3", "--run-dir", &d, "--quiet", "--checkpoint-every", "100"];
+    let base = [
+        "--robot",
+        "epson_ls3_b401s",
+        "--env",
+        "e1",
+        "--algo",
+        "td3",
+        "--run-dir",
+        &d,
+        "--quiet",
+        "--checkpoint-every",
+        "100",
+    ];
     let (ok, text) = run(&[&base[..], &["--total-timesteps", "300"]].concat());
     assert!(ok, "{text}");
     // The same directory again without --resume: refused.
     let (ok, text) = run(&[&base[..], &["--total-timesteps", "300"]].concat());
     assert!(!ok && text.contains("--resume"), "{text}");
     // Another learning rate: refused unless forced.
-    let (ok, text) = run(&[&base[..], &["--total-timesteps", "400", "--resume", "--set", "learning_rate=0.002"]].concat());
+    let (ok, text) = run(&[
+        &base[..],
+        &[
+            "--total-timesteps",
+            "400",
+            "--resume",
+            "--set",
+            "learning_rate=0.002",
+        ],
+    ]
+    .concat());
     assert!(!ok && text.contains("differ"), "{text}");
     // Training longer is a resume.
     let (ok, text) = run(&[&base[..], &["--total-timesteps", "400", "--resume"]].concat());
@@ -67,8 +123,32 @@ fn bad_configurations_name_the_problem() {
     let dir = scratch("bad");
     let d = dir.to_string_lossy().into_owned();
     let cases: [(&[&str], &str); 5] = [
-        (&["--robot", "ur3", "--env", "e1", "--algo", "td3", "--set", "learning_rat=0.1"], "learning_rat"),
-        (&["--robot", "ur3", "--env", "e1", "--algo", "td3", "--set", "gamma=1.5"], "gamma"),
+        (
+            &[
+                "--robot",
+                "ur3",
+                "--env",
+                "e1",
+                "--algo",
+                "td3",
+                "--set",
+                "learning_rat=0.1",
+            ],
+            "learning_rat",
+        ),
+        (
+            &[
+                "--robot",
+                "ur3",
+                "--env",
+                "e1",
+                "--algo",
+                "td3",
+                "--set",
+                "gamma=1.5",
+            ],
+            "gamma",
+        ),
         (&["--robot", "kuka", "--env", "e1", "--algo", "td3"], "kuka"),
         (&["--robot", "ur3", "--env", "e3", "--algo", "td3"], "e3"),
         (&["--robot", "ur3", "--env", "e1", "--algo", "ppo"], "ppo"),
@@ -78,7 +158,11 @@ fn bad_configurations_name_the_problem() {
         assert!(!ok && text.contains(needle), "{args:?}: {text}");
     }
     let file = std::env::temp_dir().join(format!("reachlab-bad-{}.toml", std::process::id()));
-    std::fs::write(&file, "robot = \"ur3\"\nenv = \"e1\"\nalgo = \"td3\"\nsurprise = 1\n").expect("write");
+    std::fs::write(
+        &file,
+        "robot = \"ur3\"\nenv = \"e1\"\nalgo = \"td3\"\nsurprise = 1\n",
+    )
+    .expect("write");
     let (ok, text) = run(&["--config", &file.to_string_lossy(), "--run-dir", &d]);
     assert!(!ok && text.contains("surprise"), "{text}");
     assert!(!dir.exists(), "a refused run must not create its directory");
@@ -87,24 +171,40 @@ fn bad_configurations_name_the_problem() {
 #[test]
 fn the_evaluation_recipe_reproduces_the_papers_tables_from_its_logs() {
     let Some(reference) = train::reference_dir() else {
-        assert!(std::env::var("REACHLAB_REQUIRE_REFERENCE").as_deref() != Ok("1"), "reference folder missing");
+        assert!(
+            std::env::var("REACHLAB_REQUIRE_REFERENCE").as_deref() != Ok("1"),
+            "reference folder missing"
+        );
         println!("SKIPPED: no reference folder");
         return;
     };
     let mut checked = 0;
     for env in ["e1", "e2"] {
         for algo in ["ddpg", "ddpg_her", "sac", "sac_her", "td3", "td3_her"] {
-            let Some(paper) = train::paper::tables_1_4(env, algo, "ur3") else { continue };
-            let path = reference.join("seed_curves").join(format!("{env}__{algo}__ur3.csv"));
+            let Some(paper) = train::paper::tables_1_4(env, algo, "ur3") else {
+                continue;
+            };
+            let path = reference
+                .join("seed_curves")
+                .join(format!("{env}__{algo}__ur3.csv"));
             if !path.is_file() {
                 continue;
             }
             let rows = train::metrics::read_log(&path).expect("log");
             let m = train::metrics::log_metrics(&rows, train::metrics::threshold(env));
             // The paper truncates; the recomputation agrees in the third decimal.
-            assert!((m.percentage_successful_targets - paper[0]).abs() < 0.02, "{env} {algo}: {m:?} vs {paper:?}");
-            assert!((m.mean_reward.expect("reward") - paper[1]).abs() < 0.0015, "{env} {algo}: {m:?}");
-            assert!((m.mean_episode_length.expect("length") - paper[2]).abs() < 0.0015, "{env} {algo}: {m:?}");
+            assert!(
+                (m.percentage_successful_targets - paper[0]).abs() < 0.02,
+                "{env} {algo}: {m:?} vs {paper:?}"
+            );
+            assert!(
+                (m.mean_reward.expect("reward") - paper[1]).abs() < 0.0015,
+                "{env} {algo}: {m:?}"
+            );
+            assert!(
+                (m.mean_episode_length.expect("length") - paper[2]).abs() < 0.0015,
+                "{env} {algo}: {m:?}"
+            );
             checked += 1;
         }
     }
@@ -112,7 +212,9 @@ fn the_evaluation_recipe_reproduces_the_papers_tables_from_its_logs() {
 }
 
 fn policies(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
     for e in entries.flatten() {
         let p = e.path();
         if p.is_dir() {
@@ -129,10 +231,22 @@ fn every_pretrained_policy_loads_and_reaches_its_targets() {
     let mut found = Vec::new();
     policies(&root, &mut found);
     for dir in &found {
-        let (policy, mut env, settings) = train::evaluate::load(dir).unwrap_or_else(|e| panic!("{}: {e:#}", dir.display()));
+        let (policy, mut env, settings) =
+            train::evaluate::load(dir).unwrap_or_else(|e| panic!("{}: {e:#}", dir.display()));
         let (m, _) = train::evaluate::evaluate(&policy, &mut env, 20, 7).expect("evaluate");
-        println!("{}: {} {} success {:.2} on 20 seeded targets", dir.display(), settings.robot, settings.algo_name(), m.success_rate);
-        assert!(m.success_rate >= 0.95, "{}: success {}", dir.display(), m.success_rate);
+        println!(
+            "{}: {} {} success {:.2} on 20 seeded targets",
+            dir.display(),
+            settings.robot,
+            settings.algo_name(),
+            m.success_rate
+        );
+        assert!(
+            m.success_rate >= 0.95,
+            "{}: success {}",
+            dir.display(),
+            m.success_rate
+        );
     }
     println!("{} pretrained policies checked", found.len());
 }

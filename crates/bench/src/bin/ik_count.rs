@@ -12,9 +12,21 @@ fn main() -> anyhow::Result<()> {
     let (mut q, mut p) = (env.home.clone(), home.translation);
     let mut sum = 0.0;
     for _ in 0..500 {
-        let step = DVec3::new(rng.random_range(-0.04..0.04), rng.random_range(-0.04..0.04), rng.random_range(-0.04..0.04));
+        let step = DVec3::new(
+            rng.random_range(-0.04..0.04),
+            rng.random_range(-0.04..0.04),
+            rng.random_range(-0.04..0.04),
+        );
         let t = env.search_box.clamp(p + step);
-        let s = ik::solve(&package.robot, &DAffine3 { matrix3: home.matrix3, translation: t }, &q, &IkConfig::default())?;
+        let s = ik::solve(
+            &package.robot,
+            &DAffine3 {
+                matrix3: home.matrix3,
+                translation: t,
+            },
+            &q,
+            &IkConfig::default(),
+        )?;
         sum += s.theta[0];
         if s.converged {
             q = s.theta;
