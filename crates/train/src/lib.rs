@@ -67,6 +67,9 @@ pub fn plot_run(run_dir: &Path) -> Result<String> {
     ))
 }
 
+/// First target seed of the export's wider evaluation (disjoint from the default 1000…1099).
+pub const WIDE_EVAL_FIRST_SEED: u64 = 100_000;
+
 /// Exports a run's trained actor to `out` (by default `pretrained/<robot>/<env>/<algo>/`):
 /// weights, a `policy.json` with everything inference needs and the evaluation figures, the
 /// run's settings and log, its success-rate plot and a README with the provenance.
@@ -83,6 +86,10 @@ pub fn export(
         toml::from_str(&fs::read_to_string(run_dir.join("run.toml")).context("reading run.toml")?)?;
     let (policy, mut env, settings) = evaluate::load(run_dir)?;
     let (figures, _) = evaluate::evaluate(&policy, &mut env, episodes, seed)?;
+    // The paper's 100 targets leave the position error a standard error of about 0.25 mm; ten
+    // times as many, on other seeds, show how much of a difference to the paper is sampling.
+    let (wide_episodes, wide_seed) = (10 * episodes, WIDE_EVAL_FIRST_SEED);
+    let (wide, _) = evaluate::evaluate(&policy, &mut env, wide_episodes, wide_seed)?;
     let rows = metrics::read_log(&run_dir.join("progress.csv"))?;
     let log = metrics::log_metrics(&rows, metrics::threshold(&settings.env));
     fs::create_dir_all(out)?;
@@ -95,6 +102,11 @@ pub fn export(
             "metrics": figures,
             "recipe": "paper Tables 5-6: success rate; reward, length and position error summed over successful episodes / episodes",
             "paper": paper::tables_5_6(&settings.env, &algo, &settings.robot),
+        },
+        "random_targets_wide": {
+            "episodes": wide_episodes,
+            "first_seed": wide_seed,
+            "metrics": wide,
         },
         "training_log": {
             "metrics": log,
@@ -127,11 +139,11 @@ pub fn export(
          (preset `{preset}`, seed {seed}, {steps} environment steps; the full settings are in\n\
          `run.toml`, the training log in `progress.csv`, the curve in `success_rate.svg`).\n\n\
          ## Evaluation ({episodes} random targets, seeds {seed0}…)\n\n\
-         | metric | reachlab | the paper |\n|---|---|---|\n\
-         | success rate | {sr:.3} | {psr} |\n\
-         | mean reward | {rew:.3} | {prew} |\n\
-         | mean episode length | {len:.2} | {plen} |\n\
-         | mean abs. position error | {ape:.4} m | {pape} |\n\n\
+         | metric | reachlab | the paper | reachlab, {wide_episodes} other targets (seeds {wide_seed}…) |\n|---|---|---|---|\n\
+         | success rate | {sr:.3} | {psr} | {wsr:.3} |\n\
+         | mean reward | {rew:.3} | {prew} | {wrew:.3} |\n\
+         | mean episode length | {len:.2} | {plen} | {wlen:.2} |\n\
+         | mean abs. position error | {ape:.4} m | {pape} | {wape:.4} m |\n\n\
          ## Training log (the paper's Tables 1–4 recipe)\n\n\
          | metric | reachlab | the paper |\n|---|---|---|\n\
          | % successful targets (rows ≥ {thr}) | {pst:.2} | {ppst} |\n\
@@ -154,6 +166,10 @@ pub fn export(
         rew = figures.mean_reward,
         len = figures.mean_episode_length,
         ape = figures.mean_abs_position_error,
+        wsr = wide.success_rate,
+        wrew = wide.mean_reward,
+        wlen = wide.mean_episode_length,
+        wape = wide.mean_abs_position_error,
         psr = fmt(paper56.map(|p| p[0]), 3),
         prew = fmt(paper56.map(|p| p[1]), 3),
         plen = fmt(paper56.map(|p| p[2]), 2),

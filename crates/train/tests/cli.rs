@@ -230,6 +230,13 @@ fn every_pretrained_policy_loads_and_reaches_its_targets() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../pretrained");
     let mut found = Vec::new();
     policies(&root, &mut found);
+    // The policies this project ships (issue: UR3 E1 TD3 and UR3 E2 DDPG); more may follow.
+    for shipped in ["ur3/e1/td3", "ur3/e2/ddpg"] {
+        assert!(
+            found.iter().any(|d| d.ends_with(shipped)),
+            "pretrained/{shipped} is missing (found {found:?})"
+        );
+    }
     for dir in &found {
         let (policy, mut env, settings) =
             train::evaluate::load(dir).unwrap_or_else(|e| panic!("{}: {e:#}", dir.display()));
