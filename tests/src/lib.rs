@@ -9,6 +9,8 @@
 use serde_json::Value;
 
 mod generated {
+    // DEFAULT_DIR is read by the native loader only (wasm embeds the files at build time).
+    #![cfg_attr(target_arch = "wasm32", allow(dead_code))]
     include!(concat!(env!("OUT_DIR"), "/reference_paths.rs"));
 }
 

@@ -28,6 +28,7 @@ pub const WASM_NODE_PACKAGES: &[&str] = &[
     "collision",
     "gym",
     "env",
+    "policy",
     "reachlab-tests",
 ];
 
