@@ -36,21 +36,24 @@ fn matmul_gflops(n: usize) -> f64 {
     2.0 * (n * n * n) as f64 / median(times) / 1e9
 }
 
-/// Floating-point operations of one update (multiply-adds × 2), for the paper's networks.
+/// Floating-point operations of one update (multiply-adds × 2), for the paper's networks: a
+/// forward pass costs one unit, a backward pass two (weight and input gradients) or one (input
+/// gradients only, through a critic held fixed in the actor loss).
 fn update_flops(algo: Algo, batch: usize) -> f64 {
     let mlp =
         |inp: usize, out: usize| -> f64 { (inp * 256 + 256 * 256 * 2 + 256 * out) as f64 * 2.0 };
     let (actor, critic) = (mlp(12, 3), mlp(15, 1));
     let b = batch as f64;
+    // The actor step: actor forward + backward, critic forward + input-gradient backward.
+    let actor_step = 3.0 * actor + 2.0 * critic;
     match algo {
-        // target actor + 2 target critics + 2 critics (forward + 2× backward) + half an actor
-        // step (actor + critic forward, 2× backward through both).
-        Algo::Td3 => b * (actor + 2.0 * critic + 2.0 * 3.0 * critic + 0.5 * 3.0 * (actor + critic)),
-        Algo::Ddpg => b * (actor + critic + 3.0 * critic + 3.0 * (actor + critic)),
-        // actor sample (fwd+bwd) + next actor + 2 target critics + 2 critics (fwd+bwd) + 2
-        // critics on π (fwd + bwd).
+        // target actor + 2 target critics + 2 critics (forward + backward), half an actor step.
+        Algo::Td3 => b * (actor + 2.0 * critic + 2.0 * 3.0 * critic + 0.5 * actor_step),
+        Algo::Ddpg => b * (actor + critic + 3.0 * critic + actor_step),
+        // actor sample (forward + backward) + next actor + 2 target critics + 2 critics
+        // (forward + backward) + 2 critics on π (forward + input-gradient backward).
         Algo::Sac => {
-            b * (3.0 * actor + actor + 2.0 * critic + 2.0 * 3.0 * critic + 2.0 * 3.0 * critic)
+            b * (3.0 * actor + actor + 2.0 * critic + 2.0 * 3.0 * critic + 2.0 * 2.0 * critic)
         }
     }
 }
@@ -95,18 +98,27 @@ pub fn run(quick: bool) -> Result<()> {
         "## Learning (burn {}, flex CPU backend, simd + x86-v4, one thread)\n",
         "0.22.1"
     );
-    let g256 = matmul_gflops(256);
-    let g1024 = matmul_gflops(1024);
-    println!("matmul on flex in this run: 256³ {g256:.1} GFLOP/s, 1024³ {g1024:.1} GFLOP/s\n");
+    // The machine's speed drifts (a shared VM): the matmul rates are measured before and after
+    // the updates, and the update is read against the larger-matrix rate (the kernel's best).
+    let (g256, g1024) = (matmul_gflops(256), matmul_gflops(1024));
+    let mut rows = Vec::new();
+    for algo in [Algo::Td3, Algo::Ddpg, Algo::Sac] {
+        rows.push((algo, update_ms(algo)?));
+    }
+    let (g256b, g1024b) = (matmul_gflops(256), matmul_gflops(1024));
+    let peak = 0.5 * (g1024 + g1024b);
     println!(
-        "| algorithm | ms per update (paper nets, batch 256) | GFLOP/s in the update | share of the 256³ matmul rate |"
+        "matmul on flex in this run (before / after the updates): 256³ {g256:.1} / {g256b:.1} GFLOP/s, \
+         1024³ {g1024:.1} / {g1024b:.1} GFLOP/s\n"
+    );
+    println!(
+        "| algorithm | ms per update (paper nets, batch 256) | GFLOP/s in the update | share of the 1024³ matmul rate |"
     );
     println!("|---|---|---|---|");
-    for algo in [Algo::Td3, Algo::Ddpg, Algo::Sac] {
-        let (ms, gflops) = update_ms(algo)?;
+    for (algo, (ms, gflops)) in rows {
         println!(
             "| {algo} | {ms:.2} | {gflops:.1} | {:.0} % |",
-            100.0 * gflops / g256
+            100.0 * gflops / peak
         );
     }
 
