@@ -2,6 +2,9 @@
 //! its problem — never a panic, never a robot. Runs natively and under wasm-bindgen-test (the
 //! files are embedded at compile time).
 
+// Test helpers outside `#[test]` functions may fail loudly too.
+#![allow(clippy::expect_used)]
+
 use kinematics::{Robot, RobotError};
 use robots::{EnvId, RobotPackage, SpecError};
 use wasm_bindgen_test::wasm_bindgen_test;

@@ -3,6 +3,9 @@
 //! libm for every transcendental function so that the targets agree). If a deliberate change
 //! alters the numbers, update the constants from the failure message.
 
+// Test helpers outside `#[test]` functions may fail loudly too.
+#![allow(clippy::expect_used)]
+
 use kinematics::glam::{DAffine3, DVec3};
 use kinematics::{IkConfig, ik};
 use rand::{RngExt, SeedableRng, rngs::StdRng};

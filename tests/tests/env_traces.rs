@@ -11,6 +11,9 @@
 //!
 //! Runs natively and under wasm-bindgen-test.
 
+// Test helpers outside `#[test]` functions may fail loudly too.
+#![allow(clippy::expect_used)]
+
 use env::{Cause, EnvState, ReachConfig, ReachEnv};
 use gym::Step;
 use reachlab_tests::{entries, f64s, note, reference};

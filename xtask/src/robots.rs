@@ -130,9 +130,10 @@ fn mat4(v: &Value) -> Result<[[f64; 4]; 4]> {
     let mut m = [[0.0; 4]; 4];
     for (i, row) in rows.iter().enumerate().take(4) {
         let row = arr(row)?;
-        for j in 0..4 {
-            m[i][j] = row[j];
+        if row.len() != 4 {
+            bail!("expected a 4x4 matrix, found a row of {}", row.len());
         }
+        m[i].copy_from_slice(&row);
     }
     Ok(m)
 }

@@ -1,5 +1,6 @@
 //! `cargo xtask test`: every test of the project, in one command, in this order:
 //!
+//! 0. `cargo fmt --all --check` and `cargo clippy --workspace --all-targets -- -D warnings`;
 //! 1. native: `cargo test --workspace` (unit tests, cross-crate tests in `tests/`, doc tests,
 //!    the offscreen GPU tests on Mesa's lavapipe);
 //! 2. wasm in Node: the same test bodies of the target-agnostic crates under
@@ -38,6 +39,7 @@ pub const BROWSER_PACKAGES: &[&str] = &["render", "playground"];
 /// Installs what the tests need.
 pub fn setup(root: &Path) -> Result<()> {
     tools::debian(tools::BROWSER_PACKAGES)?;
+    tools::lint_components()?;
     web::setup(root)?;
     tools::npm(&root.join("tests/e2e"))
 }
@@ -55,6 +57,25 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         setup(root)?;
     }
     let runtime_dir = tools::private_runtime_dir()?;
+
+    // Formatting and lints first: seconds, and they fail fast.
+    tools::run(
+        Command::new("cargo")
+            .args(["fmt", "--all", "--check"])
+            .current_dir(root),
+    )?;
+    tools::run(
+        Command::new("cargo")
+            .args([
+                "clippy",
+                "--workspace",
+                "--all-targets",
+                "--",
+                "-D",
+                "warnings",
+            ])
+            .current_dir(root),
+    )?;
 
     let mut native = Command::new("cargo");
     native

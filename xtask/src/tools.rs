@@ -58,6 +58,20 @@ pub fn wasm_bindgen_version(root: &Path) -> Result<String> {
     bail!("Cargo.lock has no wasm-bindgen package")
 }
 
+/// `rustup component add clippy rustfmt` unless both answer `--version`.
+pub fn lint_components() -> Result<()> {
+    let present = |tool: &str| {
+        Command::new("cargo")
+            .args([tool, "--version"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if present("clippy") && present("fmt") {
+        return Ok(());
+    }
+    run(Command::new("rustup").args(["component", "add", "clippy", "rustfmt"]))
+}
+
 /// `rustup target add wasm32-unknown-unknown` unless installed.
 pub fn wasm_target() -> Result<()> {
     let installed = output("rustup", &["target", "list", "--installed"]).unwrap_or_default();

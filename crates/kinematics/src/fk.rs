@@ -104,7 +104,7 @@ impl Robot {
     pub(crate) fn frames_unchecked(&self, q: &[f64], out: &mut [DAffine3]) -> DAffine3 {
         let mut t = self.base;
         for ((joint, &value), slot) in self.joints.iter().zip(q).zip(out.iter_mut()) {
-            t = t * joint.origin;
+            t *= joint.origin;
             match joint.kind {
                 JointKind::Revolute => t.matrix3 = rotate(t.matrix3, &joint.axis, value),
                 JointKind::Prismatic => {

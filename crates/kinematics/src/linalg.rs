@@ -1,5 +1,9 @@
 //! Small dense linear algebra on stack buffers: the LM normal equations and singular values.
 
+// Index loops read like the textbook factorisations they implement (rows, columns and pivots of
+// the same matrices); `!(d > 0.0)` is deliberate: it also rejects a NaN pivot.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::MAX_DOF;
 
 /// Scratch space for the LM normal equations, reused across iterations so the solver never

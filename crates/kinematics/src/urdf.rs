@@ -301,7 +301,7 @@ fn from_document(doc: &urdf_rs::Robot) -> Result<Robot, RobotError> {
         };
         match kind {
             None => {
-                acc = acc * origin;
+                acc *= origin;
             }
             Some(kind) => {
                 check_finite(|| format!("joint {} axis", joint.name), &joint.axis.xyz.0)?;

@@ -105,6 +105,8 @@ pub struct PolicyMeta {
 }
 
 /// A trained actor.
+// One per policy, built once and never moved in a loop: boxing would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum ActorNet {
     /// TD3 / DDPG.

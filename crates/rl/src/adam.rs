@@ -141,7 +141,7 @@ impl Optimizer for FusedAdam {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use burn::module::{Module, Param};
+    use burn::module::Param;
     use burn::nn::Linear;
     use burn::optim::GradientsParams;
 
@@ -154,6 +154,13 @@ mod tests {
                 device,
             ))),
         }
+    }
+
+    /// Weight and bias values of a layer.
+    fn params(l: &Linear) -> (Vec<f32>, Vec<f32>) {
+        let host = |t: Tensor<2>| t.into_data().try_to_vec::<f32>().unwrap();
+        let bias = l.bias.as_ref().unwrap().val().unsqueeze::<2>();
+        (host(l.weight.val()), host(bias))
     }
 
     #[test]
@@ -171,27 +178,11 @@ mod tests {
             let gb = GradientsParams::from_grads(loss_b.backward(), &b);
             a = burn_adam.step(1e-2, a, ga);
             b = fused.step(1e-2, b, gb);
-            let wa = a.weight.val().into_data().to_vec::<f32>().unwrap();
-            let wb = b.weight.val().into_data().to_vec::<f32>().unwrap();
-            assert_eq!(wa, wb, "weights differ after step {step}");
-            let ba = a
-                .bias
-                .as_ref()
-                .unwrap()
-                .val()
-                .into_data()
-                .to_vec::<f32>()
-                .unwrap();
-            let bb = b
-                .bias
-                .as_ref()
-                .unwrap()
-                .val()
-                .into_data()
-                .to_vec::<f32>()
-                .unwrap();
-            assert_eq!(ba, bb, "biases differ after step {step}");
+            assert_eq!(
+                params(&a),
+                params(&b),
+                "parameters differ after step {step}"
+            );
         }
-        let _ = (a.valid(), b.valid());
     }
 }

@@ -98,6 +98,8 @@ pub struct Losses {
 }
 
 /// A TD3/DDPG or SAC learner.
+// One per run, built once and never moved in a loop: boxing would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum Agent {
     /// TD3 or DDPG.

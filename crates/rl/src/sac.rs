@@ -223,7 +223,7 @@ impl Sac {
         self.actor_inference = self.actor.valid();
 
         self.n_updates += 1;
-        if self.n_updates % c.target_update_interval == 0 {
+        if self.n_updates.is_multiple_of(c.target_update_interval) {
             self.critics_target = soft::critics(
                 std::mem::take(&mut self.critics_target),
                 &self.critics,

@@ -146,7 +146,7 @@ impl Td3 {
         // Delayed policy update: the actor maximises Q_1(s, π(s)); then the targets move.
         self.n_updates += 1;
         let mut actor_value = None;
-        if self.n_updates % c.policy_delay == 0 {
+        if self.n_updates.is_multiple_of(c.policy_delay) {
             let pi = self.actor.forward(obs.clone());
             // The critic is held fixed here: its parameters leave the graph (`no_grad`), so the
             // backward pass computes ∂Q/∂a for the actor and skips the critic's weight gradients

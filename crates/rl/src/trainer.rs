@@ -234,7 +234,7 @@ impl<E: GoalEnv> Trainer<E> {
         self.layout.write(&self.obs, &mut self.flat_obs);
 
         if self.num_timesteps > self.config.learning_starts
-            && self.num_timesteps % self.config.train_freq == 0
+            && self.num_timesteps.is_multiple_of(self.config.train_freq)
         {
             for _ in 0..self.config.gradient_steps {
                 let env = &self.env;

@@ -3,6 +3,9 @@
 //! plain algorithm cannot; same seed, same run; checkpoints restore exactly; NaN losses stop
 //! without updating; Polyak averaging moves the targets.
 
+// Test helpers outside `#[test]` functions may fail loudly too.
+#![allow(clippy::expect_used)]
+
 use burn::tensor::Device;
 use rl::envs::{BitFlipping, PointReach};
 use rl::{Agent, Algo, AlgoConfig, Batch, RlError, Trainer};

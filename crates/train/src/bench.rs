@@ -94,10 +94,7 @@ fn update_ms(algo: Algo) -> Result<(f64, f64)> {
 /// # Errors
 /// Environment or learner failures.
 pub fn run(quick: bool) -> Result<()> {
-    println!(
-        "## Learning (burn {}, flex CPU backend, simd + x86-v4, one thread)\n",
-        "0.22.1"
-    );
+    println!("## Learning (burn 0.22.1, flex CPU backend, simd + x86-v4, one thread)\n");
     // The machine's speed drifts (a shared VM): the matmul rates are measured before and after
     // the updates, and the update is read against the larger-matrix rate (the kernel's best).
     let (g256, g1024) = (matmul_gflops(256), matmul_gflops(1024));

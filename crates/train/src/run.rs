@@ -261,8 +261,8 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
                     .overrides
                     .iter()
                     .filter(|(k, _)| *k != "total_timesteps"));
-        if !(settings_equal && previous.resolved.same_learning(&record.resolved)) && !options.force
-        {
+        let same = settings_equal && previous.resolved.same_learning(&record.resolved);
+        if !same && !options.force {
             bail!(
                 "the settings differ from the run's ({}): resuming would mix two experiments; pass --force to resume anyway",
                 record_path.display()

@@ -2,6 +2,9 @@
 //! HER), resume rules, bad configurations, the paper's evaluation recipe on its own logs, and
 //! every policy committed in `pretrained/`.
 
+// Test helpers outside `#[test]` functions may fail loudly too.
+#![allow(clippy::expect_used)]
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
