@@ -65,24 +65,28 @@ fn module_bytes<M: Module>(m: &M) -> Result<Vec<u8>, RlError> {
     Ok(m.clone().into_record().into_bytes().map_err(err)?.to_vec())
 }
 
-fn load_module<M: Module>(m: M, bytes: &[u8], what: &str) -> Result<M, RlError> {
+/// Loads the module record stored as `file` into `m` (errors name the file).
+fn load_module<M: Module>(m: M, checkpoint: &Checkpoint, file: &str) -> Result<M, RlError> {
+    let bytes = checkpoint.get(file)?;
     let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
-        .map_err(|e| err(format!("{what}: {e}")))?;
+        .map_err(|e| err(format!("{file}: {e}")))?;
     m.try_load_record(record)
-        .map_err(|e| err(format!("{what}: {e}")))
+        .map_err(|e| err(format!("{file}: {e}")))
 }
 
 fn optimizer_bytes(o: &ModuleOptimizer) -> Result<Vec<u8>, RlError> {
     Ok(o.into_bytes().map_err(err)?.to_vec())
 }
 
+/// Loads the optimiser state stored as `file` into `o` (errors name the file).
 fn load_optimizer(
     o: ModuleOptimizer,
-    bytes: &[u8],
-    what: &str,
+    checkpoint: &Checkpoint,
+    file: &str,
 ) -> Result<ModuleOptimizer, RlError> {
+    let bytes = checkpoint.get(file)?;
     o.from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
-        .map_err(|e| err(format!("{what}: {e}")))
+        .map_err(|e| err(format!("{file}: {e}")))
 }
 
 impl<E: GoalEnv> Trainer<E> {
@@ -175,64 +179,36 @@ impl<E: GoalEnv> Trainer<E> {
         match &mut self.agent {
             Agent::Td3(a) => {
                 let nets = (
-                    load_module(a.actor.clone(), checkpoint.get("actor.bpk")?, "actor")?,
-                    load_module(
-                        a.actor_target.clone(),
-                        checkpoint.get("actor_target.bpk")?,
-                        "actor_target",
-                    )?,
-                    load_module(a.critics.clone(), checkpoint.get("critics.bpk")?, "critics")?,
-                    load_module(
-                        a.critics_target.clone(),
-                        checkpoint.get("critics_target.bpk")?,
-                        "critics_target",
-                    )?,
+                    load_module(a.actor.clone(), checkpoint, "actor.bpk")?,
+                    load_module(a.actor_target.clone(), checkpoint, "actor_target.bpk")?,
+                    load_module(a.critics.clone(), checkpoint, "critics.bpk")?,
+                    load_module(a.critics_target.clone(), checkpoint, "critics_target.bpk")?,
                 );
                 let optimizers = (
-                    load_optimizer(
-                        a.actor_optimizer.clone(),
-                        checkpoint.get("actor_optimizer.bin")?,
-                        "actor optimizer",
-                    )?,
+                    load_optimizer(a.actor_optimizer.clone(), checkpoint, "actor_optimizer.bin")?,
                     load_optimizer(
                         a.critic_optimizer.clone(),
-                        checkpoint.get("critic_optimizer.bin")?,
-                        "critic optimizer",
+                        checkpoint,
+                        "critic_optimizer.bin",
                     )?,
                 );
                 a.restore(nets, optimizers, meta.n_updates);
             }
             Agent::Sac(a) => {
                 let nets = (
-                    load_module(a.actor.clone(), checkpoint.get("actor.bpk")?, "actor")?,
-                    load_module(a.critics.clone(), checkpoint.get("critics.bpk")?, "critics")?,
-                    load_module(
-                        a.critics_target.clone(),
-                        checkpoint.get("critics_target.bpk")?,
-                        "critics_target",
-                    )?,
-                    load_module(
-                        a.log_ent_coef.clone(),
-                        checkpoint.get("log_ent_coef.bpk")?,
-                        "log_ent_coef",
-                    )?,
+                    load_module(a.actor.clone(), checkpoint, "actor.bpk")?,
+                    load_module(a.critics.clone(), checkpoint, "critics.bpk")?,
+                    load_module(a.critics_target.clone(), checkpoint, "critics_target.bpk")?,
+                    load_module(a.log_ent_coef.clone(), checkpoint, "log_ent_coef.bpk")?,
                 );
                 let optimizers = (
-                    load_optimizer(
-                        a.actor_optimizer.clone(),
-                        checkpoint.get("actor_optimizer.bin")?,
-                        "actor optimizer",
-                    )?,
+                    load_optimizer(a.actor_optimizer.clone(), checkpoint, "actor_optimizer.bin")?,
                     load_optimizer(
                         a.critic_optimizer.clone(),
-                        checkpoint.get("critic_optimizer.bin")?,
-                        "critic optimizer",
+                        checkpoint,
+                        "critic_optimizer.bin",
                     )?,
-                    load_optimizer(
-                        a.ent_optimizer.clone(),
-                        checkpoint.get("ent_optimizer.bin")?,
-                        "entropy optimizer",
-                    )?,
+                    load_optimizer(a.ent_optimizer.clone(), checkpoint, "ent_optimizer.bin")?,
                 );
                 a.restore(nets, optimizers, meta.n_updates);
             }

@@ -18,24 +18,24 @@ fn mix<const D: usize>(
     // node on the last one and the chain would grow with every step (measured: a TD3 update went
     // from 0.4 ms to over a second within 800 updates).
     let online = online.val().inner();
+    // `t·(1 − τ) + o·τ` as tensor operations: the fallback for anything but plain f32 buffers.
+    let expression = |t: Tensor<D>| t.mul_scalar(1.0 - tau) + online.clone().mul_scalar(tau);
     target.map(|t| {
-        // One pass on the host (f32 values): `t·(1 − τ) + o·τ`, rounded as the two-op tensor
-        // expression below rounds it; that expression is the fallback for anything else.
-        let device = t.device();
-        if t.dtype() == DType::F32 && online.dtype() == DType::F32 && t.shape() == online.shape() {
-            let mut data = t.into_data();
-            let o = online.clone().into_data();
-            if let (Ok(ts), Ok(os)) = (data.as_mut_slice::<f32>(), o.as_slice::<f32>()) {
-                for (t, &o) in ts.iter_mut().zip(os) {
-                    *t = *t * (1.0 - tau) + o * tau;
-                }
-                return Tensor::from_data(data, &device);
-            }
-            // Unreadable host buffers (never seen on flex): the tensor expression, unchanged input.
-            Tensor::from_data(data, &device).mul_scalar(1.0 - tau) + online.clone().mul_scalar(tau)
-        } else {
-            t.mul_scalar(1.0 - tau) + online.clone().mul_scalar(tau)
+        // One pass on the host, rounded as the two-op tensor expression rounds it.
+        if t.dtype() != DType::F32 || online.dtype() != DType::F32 || t.shape() != online.shape() {
+            return expression(t);
         }
+        let device = t.device();
+        let mut data = t.into_data();
+        let o = online.clone().into_data();
+        if let (Ok(ts), Ok(os)) = (data.as_mut_slice::<f32>(), o.as_slice::<f32>()) {
+            for (t, &o) in ts.iter_mut().zip(os) {
+                *t = *t * (1.0 - tau) + o * tau;
+            }
+            return Tensor::from_data(data, &device);
+        }
+        // Unreadable host buffers (never seen on flex): the input, unchanged, to the expression.
+        expression(Tensor::from_data(data, &device))
     })
 }
 
