@@ -18,28 +18,24 @@
 //! - Depth: [`DEPTH_FORMAT`] (`Depth32Float`, available on every backend), cleared to 1 and
 //!   tested `Less` (meshes) / `LessEqual` (lines); the renderer owns the depth texture.
 
-use std::collections::HashMap;
-use std::mem::size_of;
+mod mesh_cache;
+mod pipelines;
+
 use std::ops::Range;
 
-use bytemuck::{Pod, Zeroable};
-use glam::{Mat3, Mat4, Vec3};
-use wgpu::util::DeviceExt as _;
+use glam::Vec3;
 
 use crate::error::RenderError;
-use crate::mesh::{self, MeshData};
-use crate::scene::{Color, Grid, MeshInstance, Scene, Shape, color_to_linear};
-use crate::shaders;
+use crate::mesh;
+use crate::scene::{Color, Grid, MeshInstance, Scene, color_to_linear};
+use mesh_cache::{MeshCache, MeshKey};
+use pipelines::{FrameUniform, InstanceRaw, LineVertex, Pipelines};
 
 /// Depth buffer format used by every pipeline.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// Sample count the renderer asks for when the adapter allows it.
 pub const PREFERRED_SAMPLE_COUNT: u32 = 4;
-
-/// A mesh unused for this many [`Renderer::prepare`] calls is dropped from the cache (only
-/// parametrised shapes, [`Shape::Capsule`]; the unit shapes stay).
-const MESH_CACHE_FRAMES: u64 = 120;
 
 /// Lines move this fraction of their distance toward the eye (see `lines.wgsl`).
 const LINE_LIFT: f32 = 0.0015;
@@ -61,130 +57,6 @@ pub fn pick_sample_count(adapter: &wgpu::Adapter, format: wgpu::TextureFormat) -
         n
     } else {
         1
-    }
-}
-
-/// Per-frame uniform block; mirrors `Frame` in `common.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-struct FrameUniform {
-    view_proj: [[f32; 4]; 4],
-    eye: [f32; 4],
-    light_dir: [f32; 4],
-    lighting: [f32; 4],
-    output: [f32; 4],
-}
-
-/// One mesh instance as the vertex shader reads it (locations 2–9 of `mesh.wgsl`).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-struct InstanceRaw {
-    model: [[f32; 4]; 4],
-    normal: [[f32; 4]; 3],
-    color: [f32; 4],
-}
-
-impl InstanceRaw {
-    fn new(transform: &Mat4, color: Color) -> Self {
-        let linear = Mat3::from_mat4(*transform);
-        // Normals transform with the inverse transpose; a singular matrix (a zero scale) has
-        // no meaningful normals, keep the linear part so that the shader normalises something.
-        let normal = if linear.determinant().abs() > f32::MIN_POSITIVE {
-            linear.inverse().transpose()
-        } else {
-            linear
-        };
-        Self {
-            model: transform.to_cols_array_2d(),
-            normal: [
-                normal.x_axis.extend(0.0).to_array(),
-                normal.y_axis.extend(0.0).to_array(),
-                normal.z_axis.extend(0.0).to_array(),
-            ],
-            color: color_to_linear(color),
-        }
-    }
-}
-
-/// One line vertex (`lines.wgsl`).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-struct LineVertex {
-    position: [f32; 3],
-    color: [f32; 4],
-}
-
-/// Cache key of a mesh: a [`Shape`] with its parameters as bit patterns (so it is `Eq + Ord`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-enum MeshKey {
-    Box,
-    Cylinder,
-    Sphere,
-    Capsule { radius: u32, half_length: u32 },
-}
-
-impl MeshKey {
-    fn new(shape: Shape) -> Self {
-        // Non-finite or negative sizes become 0; -0.0 becomes +0.0 (one key per value).
-        let clean = |x: f32| if x.is_finite() && x > 0.0 { x } else { 0.0 };
-        match shape {
-            Shape::Box => Self::Box,
-            Shape::Cylinder => Self::Cylinder,
-            Shape::Sphere => Self::Sphere,
-            Shape::Capsule {
-                radius,
-                half_length,
-            } => Self::Capsule {
-                radius: clean(radius).to_bits(),
-                half_length: clean(half_length).to_bits(),
-            },
-        }
-    }
-
-    fn shape(self) -> Shape {
-        match self {
-            Self::Box => Shape::Box,
-            Self::Cylinder => Shape::Cylinder,
-            Self::Sphere => Shape::Sphere,
-            Self::Capsule {
-                radius,
-                half_length,
-            } => Shape::Capsule {
-                radius: f32::from_bits(radius),
-                half_length: f32::from_bits(half_length),
-            },
-        }
-    }
-}
-
-/// A mesh on the GPU.
-#[derive(Debug)]
-struct GpuMesh {
-    vertices: wgpu::Buffer,
-    indices: wgpu::Buffer,
-    index_count: u32,
-    /// The [`Renderer::frame`] that last drew it.
-    last_used: u64,
-}
-
-impl GpuMesh {
-    fn new(device: &wgpu::Device, key: MeshKey, frame: u64) -> Self {
-        let data = MeshData::for_shape(key.shape());
-        let label = format!("render::mesh {key:?}");
-        Self {
-            vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(&label),
-                contents: bytemuck::cast_slice(&data.vertices),
-                usage: wgpu::BufferUsages::VERTEX,
-            }),
-            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(&label),
-                contents: bytemuck::cast_slice(&data.indices),
-                usage: wgpu::BufferUsages::INDEX,
-            }),
-            index_count: data.indices.len() as u32,
-            last_used: frame,
-        }
     }
 }
 
@@ -258,13 +130,8 @@ struct Draw {
 pub struct Renderer {
     target_format: wgpu::TextureFormat,
     sample_count: u32,
-    mesh_opaque: wgpu::RenderPipeline,
-    mesh_translucent: wgpu::RenderPipeline,
-    mesh_overlay: wgpu::RenderPipeline,
-    lines: wgpu::RenderPipeline,
-    frame_buffer: wgpu::Buffer,
-    frame_bind_group: wgpu::BindGroup,
-    meshes: HashMap<MeshKey, GpuMesh>,
+    pipelines: Pipelines,
+    meshes: MeshCache,
     instance_buffer: DynamicBuffer,
     line_buffer: DynamicBuffer,
     /// Number of [`prepare`](Self::prepare) calls so far.
@@ -302,171 +169,13 @@ impl Renderer {
             return Err(RenderError::UnsupportedTargetFormat(target_format));
         }
 
-        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("render::frame"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: wgpu::BufferSize::new(size_of::<FrameUniform>() as u64),
-                },
-                count: None,
-            }],
-        });
-        let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("render::frame"),
-            size: size_of::<FrameUniform>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("render::frame"),
-            layout: &frame_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: frame_buffer.as_entire_binding(),
-            }],
-        });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("render"),
-            bind_group_layouts: &[Some(&frame_layout)],
-            immediate_size: 0,
-        });
-
-        let mesh_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("render::mesh.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(shaders::MESH.into()),
-        });
-        let lines_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("render::lines.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(shaders::LINES.into()),
-        });
-
-        let multisample = wgpu::MultisampleState {
-            count: sample_count,
-            mask: !0,
-            alpha_to_coverage_enabled: false,
-        };
-        let mesh_vertex_attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
-        let instance_attributes = wgpu::vertex_attr_array![
-            2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4,
-            6 => Float32x4, 7 => Float32x4, 8 => Float32x4,
-            9 => Float32x4,
-        ];
-        let mesh_buffers = [
-            Some(wgpu::VertexBufferLayout {
-                array_stride: size_of::<mesh::Vertex>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &mesh_vertex_attributes,
-            }),
-            Some(wgpu::VertexBufferLayout {
-                array_stride: size_of::<InstanceRaw>() as u64,
-                step_mode: wgpu::VertexStepMode::Instance,
-                attributes: &instance_attributes,
-            }),
-        ];
-        // `translucent`: blend, test against the opaque depth, write none; `overlay`: the
-        // depth-squeezing vertex stage (see `vs_overlay`), blend, write depth.
-        let mesh_pipeline = |label: &str, translucent: bool, overlay: bool| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &mesh_module,
-                    entry_point: Some(if overlay { "vs_overlay" } else { "vs_main" }),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    buffers: &mesh_buffers,
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
-                    front_face: wgpu::FrontFace::Ccw,
-                    cull_mode: Some(wgpu::Face::Back),
-                    ..wgpu::PrimitiveState::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    // Translucent surfaces test against the opaque depth but do not occlude
-                    // each other (they are sorted back to front instead).
-                    depth_write_enabled: Some(!translucent),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: wgpu::StencilState::default(),
-                    bias: wgpu::DepthBiasState::default(),
-                }),
-                multisample,
-                fragment: Some(wgpu::FragmentState {
-                    module: &mesh_module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: target_format,
-                        blend: Some(if translucent || overlay {
-                            wgpu::BlendState::ALPHA_BLENDING
-                        } else {
-                            wgpu::BlendState::REPLACE
-                        }),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let mesh_opaque = mesh_pipeline("render::mesh opaque", false, false);
-        let mesh_translucent = mesh_pipeline("render::mesh translucent", true, false);
-        let mesh_overlay = mesh_pipeline("render::mesh overlay", false, true);
-
-        let line_attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
-        let lines = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("render::lines"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &lines_module,
-                entry_point: Some("vs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: size_of::<LineVertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &line_attributes,
-                })],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::LineList,
-                ..wgpu::PrimitiveState::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                stencil: wgpu::StencilState::default(),
-                bias: wgpu::DepthBiasState::default(),
-            }),
-            multisample,
-            fragment: Some(wgpu::FragmentState {
-                module: &lines_module,
-                entry_point: Some("fs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: target_format,
-                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipelines = Pipelines::new(device, target_format, sample_count);
 
         Ok(Self {
             target_format,
             sample_count,
-            mesh_opaque,
-            mesh_translucent,
-            mesh_overlay,
-            lines,
-            frame_buffer,
-            frame_bind_group,
-            meshes: HashMap::new(),
+            pipelines,
+            meshes: MeshCache::default(),
             instance_buffer: DynamicBuffer::new(
                 device,
                 "render::instances",
@@ -536,7 +245,11 @@ impl Renderer {
             lighting: LIGHTING,
             output: [f32::from(u8::from(encode_in_shader)), LINE_LIFT, 0.0, 0.0],
         };
-        queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));
+        queue.write_buffer(
+            &self.pipelines.frame_buffer,
+            0,
+            bytemuck::bytes_of(&uniform),
+        );
         self.clear_color = clear_color(scene.clear_color, encode_in_shader);
 
         self.prepare_meshes(device, queue, scene);
@@ -615,10 +328,7 @@ impl Renderer {
                     instances: index..index + 1,
                 }),
             }
-            self.meshes
-                .entry(key)
-                .or_insert_with(|| GpuMesh::new(device, key, frame))
-                .last_used = frame;
+            self.meshes.use_mesh(device, key, frame);
         };
         for (key, m) in opaque {
             push(&mut self.opaque_draws, key, m);
@@ -629,9 +339,7 @@ impl Renderer {
         for (key, m) in overlays {
             push(&mut self.overlay_draws, key, m);
         }
-        self.meshes.retain(|key, mesh| {
-            !matches!(key, MeshKey::Capsule { .. }) || mesh.last_used + MESH_CACHE_FRAMES > frame
-        });
+        self.meshes.evict(frame);
         self.instance_buffer
             .write(device, queue, bytemuck::cast_slice(&self.instance_scratch));
     }
@@ -730,16 +438,21 @@ impl Renderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_bind_group(0, &self.frame_bind_group, &[]);
+        let pipelines = &self.pipelines;
+        pass.set_bind_group(0, &pipelines.frame_bind_group, &[]);
 
-        self.draw_meshes(&mut pass, &self.mesh_opaque, &self.opaque_draws);
+        self.draw_meshes(&mut pass, &pipelines.mesh_opaque, &self.opaque_draws);
         if self.line_vertex_count > 0 {
-            pass.set_pipeline(&self.lines);
+            pass.set_pipeline(&pipelines.lines);
             pass.set_vertex_buffer(0, self.line_buffer.buffer.slice(..));
             pass.draw(0..self.line_vertex_count, 0..1);
         }
-        self.draw_meshes(&mut pass, &self.mesh_translucent, &self.translucent_draws);
-        self.draw_meshes(&mut pass, &self.mesh_overlay, &self.overlay_draws);
+        self.draw_meshes(
+            &mut pass,
+            &pipelines.mesh_translucent,
+            &self.translucent_draws,
+        );
+        self.draw_meshes(&mut pass, &pipelines.mesh_overlay, &self.overlay_draws);
         Ok(())
     }
 
@@ -807,46 +520,6 @@ fn grid_lines(grid: &Grid, segment: &mut impl FnMut(Vec3, Vec3, [f32; 4])) {
 mod tests {
     use super::*;
     use crate::scene::srgb_to_linear;
-
-    #[test]
-    fn gpu_layouts_match_the_shaders() {
-        assert_eq!(size_of::<FrameUniform>(), 64 + 4 * 16);
-        assert_eq!(size_of::<InstanceRaw>(), (16 + 12 + 4) * 4);
-        assert_eq!(size_of::<LineVertex>(), 7 * 4);
-        assert_eq!(size_of::<mesh::Vertex>(), 6 * 4);
-    }
-
-    #[test]
-    fn mesh_keys() {
-        let capsule = |radius, half_length| {
-            MeshKey::new(Shape::Capsule {
-                radius,
-                half_length,
-            })
-        };
-        assert_eq!(capsule(0.1, 0.2), capsule(0.1, 0.2));
-        assert_ne!(capsule(0.1, 0.2), capsule(0.1, 0.25));
-        assert_eq!(capsule(-0.0, f32::NAN), capsule(0.0, 0.0));
-        assert_eq!(
-            capsule(0.1, 0.2).shape(),
-            Shape::Capsule {
-                radius: 0.1,
-                half_length: 0.2
-            }
-        );
-        assert_eq!(MeshKey::new(Shape::Box).shape(), Shape::Box);
-    }
-
-    #[test]
-    fn normal_matrix_handles_scale() {
-        let t = Mat4::from_scale(Vec3::new(2.0, 1.0, 0.5));
-        let raw = InstanceRaw::new(&t, [1.0; 4]);
-        // A normal (1, 1, 0) / √2 on the unscaled shape: the inverse transpose keeps it
-        // perpendicular to the scaled surface.
-        let n = Mat3::from_cols_array_2d(&raw.normal.map(|c| [c[0], c[1], c[2]]));
-        let tangent = Mat3::from_mat4(t) * Vec3::new(1.0, -1.0, 0.0);
-        assert!((n * Vec3::new(1.0, 1.0, 0.0)).dot(tangent).abs() < 1e-6);
-    }
 
     #[test]
     fn grid_line_counts() {
