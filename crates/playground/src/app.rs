@@ -1,20 +1,26 @@
 //! The playground's state and everything that changes it.
 //!
 //! A [`Playground`] holds one robot in its E1 environment: joints, target, the last IK
-//! verdict, the camera, what is shown and what the pointer is doing. It is plain data with
-//! methods — no clock, no DOM, no GPU — so the web page, a native window and the tests drive
-//! the same code:
-//! - pointer input: [`pointer_down`](Playground::pointer_down),
+//! verdict, the [`Driver`] that moves the robot and its [`Clock`], the camera, what is shown and
+//! what the pointer is doing. It is plain data with methods — no time source, no DOM, no GPU —
+//! so the web page, a native window and the tests drive the same code:
+//! - pointer input (in `input.rs`): [`pointer_down`](Playground::pointer_down),
 //!   [`pointer_move`](Playground::pointer_move), [`pointer_up`](Playground::pointer_up),
-//!   [`wheel`](Playground::wheel), in pixels of the viewport (origin top-left, y down);
+//!   [`wheel`](Playground::wheel), in pixels of the viewport (origin top-left, y down); a
+//!   grabbed handle moves its subject ([`move_subject`](Playground::move_subject));
 //! - controls and scripts: [`set_robot`](Playground::set_robot),
 //!   [`set_target`](Playground::set_target), [`set_joints`](Playground::set_joints),
 //!   [`set_options`](Playground::set_options), [`reset`](Playground::reset);
+//! - time: [`update`](Playground::update) once per animation frame, before drawing, and
+//!   [`wants_frames`](Playground::wants_frames) to know whether to keep the frame loop running;
 //! - output: [`scene`](Playground::scene) for the renderer,
 //!   [`status_line`](Playground::status_line) and the getters for the page.
 //!
-//! The pointer methods return whether a redraw is needed; the setters that run IK return its
-//! [`FollowReport`]; every fallible call leaves the state unchanged on error.
+//! The pointer methods and `update` return whether a redraw is needed; the setters that move
+//! the target return the driver's [`FollowReport`]; every fallible call leaves the state
+//! unchanged on error.
+
+mod input;
 
 use std::f32::consts::FRAC_PI_4;
 
@@ -25,8 +31,10 @@ use render::{Grid, Scene};
 use robots::{Aabb, EnvId, EnvSpec, RobotPackage};
 
 use crate::PlaygroundError;
-use crate::drag::{AXES, AxisDrag, Cursor, Drag, Handle, Handles, PlaneDrag, PointerButton};
-use crate::follow::{FollowReport, Follower, IkVerdict};
+use crate::clock::Clock;
+use crate::drag::{Drag, Handle};
+use crate::driver::{Driver, Rig};
+use crate::follow::{FollowReport, FollowVerdict, Follower, IkFollow};
 use crate::scene::{self, SceneView, ViewOptions};
 
 /// The robot shown when none (or an unknown one) is asked for.
@@ -65,12 +73,13 @@ pub fn robot_display_name(id: &str) -> Option<String> {
 
 /// One robot in the paper's scene, a draggable target and the camera (see the
 /// [module docs](self)).
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct Playground {
     id: String,
     package: RobotPackage,
     env: EnvSpec,
-    follower: Follower,
+    driver: Box<dyn Driver>,
+    clock: Clock,
     joints: Vec<f64>,
     frames: Frames,
     report: FollowReport,
@@ -85,7 +94,7 @@ pub struct Playground {
 
 impl Playground {
     /// Loads embedded robot `id` (one of [`robots::BUILTIN`]) at its E1 home, with the target at
-    /// the centre of its target box and the robot following it.
+    /// the centre of its target box and the robot following it by IK ([`IkFollow`]).
     ///
     /// # Errors
     /// [`PlaygroundError::UnknownRobot`] for an id that is not embedded;
@@ -109,7 +118,10 @@ impl Playground {
             .map_err(|e| PlaygroundError::loading(&id, e))?
             .clone();
         let home = package.robot.forward_kinematics(&env.home)?;
-        let follower = Follower::new(env.search_box, home.ee.matrix3);
+        let driver = Box::new(IkFollow::new(Follower::new(
+            env.search_box,
+            home.ee.matrix3,
+        )));
         let bounds = scene::robot_bounds(&package.robot, &home).map_or(env.search_box, |b| Aabb {
             min: b.min.min(env.search_box.min),
             max: b.max.max(env.search_box.max),
@@ -124,7 +136,8 @@ impl Playground {
                 converged: true,
             },
             frames: home,
-            follower,
+            driver,
+            clock: Clock::default(),
             env,
             package,
             manual: false,
@@ -138,16 +151,41 @@ impl Playground {
         Ok(playground)
     }
 
-    /// Switches to embedded robot `id` (see [`new`](Self::new)), keeping the view options; the
-    /// camera is framed on the new robot. On error nothing changes.
+    /// Switches to embedded robot `id` (see [`new`](Self::new)), keeping the view options and
+    /// the clock's speed and pause; the camera is framed on the new robot and the driver is the
+    /// IK follow again (drivers are made for one robot). On error nothing changes.
     ///
     /// # Errors
     /// As [`new`](Self::new).
     pub fn set_robot(&mut self, id: &str) -> Result<(), PlaygroundError> {
         let mut next = Self::new(id)?;
         next.options = self.options;
+        next.clock = self.clock;
+        next.clock.rest();
         *self = next;
         Ok(())
+    }
+
+    /// Hands the robot to `driver` from the next target move on (the robot stays where it is
+    /// until then).
+    pub fn set_driver(&mut self, driver: Box<dyn Driver>) {
+        self.driver = driver;
+        self.clock.rest();
+    }
+
+    /// What moves the robot.
+    pub fn driver(&self) -> &dyn Driver {
+        self.driver.as_ref()
+    }
+
+    /// The animation clock (speed, pause).
+    pub fn clock(&self) -> &Clock {
+        &self.clock
+    }
+
+    /// The animation clock, to set its speed or pause it.
+    pub fn clock_mut(&mut self) -> &mut Clock {
+        &mut self.clock
     }
 
     /// The robot's id (`"ur3"`, …).
@@ -201,9 +239,9 @@ impl Playground {
     }
 
     /// What to tell the user: reached, unreachable, or joints set by hand.
-    pub fn verdict(&self) -> IkVerdict {
+    pub fn verdict(&self) -> FollowVerdict {
         if self.manual {
-            IkVerdict::Manual
+            FollowVerdict::Manual
         } else {
             self.report.verdict()
         }
@@ -236,19 +274,9 @@ impl Playground {
         &mut self.camera
     }
 
-    /// The target's handles: at the target, sized to a constant fraction of the view
-    /// ([`HANDLE_SIZE`] of its half height at the orbit distance), like an editor's gizmo, so
-    /// they stay grabbable at any zoom and for robots of any size.
-    pub fn handles(&self) -> Handles {
-        let half_height = self.camera.distance * (0.5 * self.camera.fov_y).tan();
-        Handles {
-            centre: self.target().as_vec3(),
-            radius: HANDLE_SIZE * half_height,
-        }
-    }
-
-    /// Moves the target to `requested` (clamped into the search box) and lets the robot follow
-    /// by IK from its current joints; when IK fails the robot keeps its joints.
+    /// Moves the target to `requested` (clamped into the search box) and hands it to the
+    /// driver: the IK follow solves from the current joints at once and, when IK fails, the
+    /// robot keeps its joints.
     ///
     /// # Errors
     /// [`PlaygroundError::NonFiniteTarget`] (nothing changes); [`PlaygroundError::Kinematics`]
@@ -257,23 +285,72 @@ impl Playground {
         self.follow_from(self.joints.clone(), requested)
     }
 
-    /// Follows `requested` from `joints` and commits joints, frames and report together.
+    /// Retargets the driver from `joints` and commits joints, frames and report together.
     fn follow_from(
         &mut self,
-        mut joints: Vec<f64>,
+        joints: Vec<f64>,
         requested: DVec3,
     ) -> Result<FollowReport, PlaygroundError> {
         let robot = &self.package.robot;
-        let report = self.follower.follow(robot, &mut joints, requested)?;
+        let rig = Rig {
+            robot,
+            env: &self.env,
+            joints: &joints,
+        };
+        let retarget = self.driver.retarget(&rig, requested)?;
+        let joints = retarget.joints.unwrap_or(joints);
         self.frames = robot.forward_kinematics(&joints)?;
         self.joints = joints;
-        self.report = report;
+        self.report = retarget.report;
         self.manual = false;
-        Ok(report)
+        Ok(retarget.report)
     }
 
-    /// Sets every joint (clamped to its limits); the verdict becomes [`IkVerdict::Manual`]
-    /// and the target stays where it is.
+    /// Advances the driver to `now_ms` (the frame loop's timestamp, in milliseconds of any
+    /// monotonic clock); call it every animation frame before drawing. Returns whether the
+    /// robot moved (redraw). While the driver does not animate, or the clock is paused, it
+    /// does nothing and the clock rests.
+    ///
+    /// # Errors
+    /// What the driver or forward kinematics refuses (a bug); the driver is interrupted and the
+    /// robot stays where it was.
+    pub fn update(&mut self, now_ms: f64) -> Result<bool, PlaygroundError> {
+        if !self.driver.is_animating() || self.clock.is_paused() {
+            self.clock.rest();
+            return Ok(false);
+        }
+        let tick = self.clock.tick(now_ms);
+        let robot = &self.package.robot;
+        let rig = Rig {
+            robot,
+            env: &self.env,
+            joints: &self.joints,
+        };
+        let moved = self.driver.advance(&rig, tick).and_then(|joints| {
+            let Some(joints) = joints else {
+                return Ok(false);
+            };
+            self.frames = robot.forward_kinematics(&joints)?;
+            self.joints = joints;
+            Ok(true)
+        });
+        if moved.is_err() {
+            self.driver.interrupt();
+        }
+        if !self.driver.is_animating() {
+            self.clock.rest();
+        }
+        moved
+    }
+
+    /// Whether the frame loop should keep running without input: the driver is animating (and
+    /// the clock not paused) or a drag is in progress.
+    pub fn wants_frames(&self) -> bool {
+        (self.driver.is_animating() && !self.clock.is_paused()) || self.is_dragging()
+    }
+
+    /// Sets every joint (clamped to its limits); the verdict becomes [`FollowVerdict::Manual`],
+    /// the target stays where it is and the driver stops animating.
     ///
     /// # Errors
     /// [`PlaygroundError::JointCount`], [`PlaygroundError::NonFiniteJoint`] (nothing changes).
@@ -296,6 +373,7 @@ impl Playground {
         self.frames = robot.forward_kinematics(&clamped)?;
         self.joints = clamped;
         self.manual = true;
+        self.driver.interrupt();
         Ok(())
     }
 
@@ -318,111 +396,6 @@ impl Playground {
     /// As [`set_target`](Self::set_target) (a bug if it fails).
     pub fn reset(&mut self) -> Result<FollowReport, PlaygroundError> {
         self.follow_from(self.env.home.clone(), self.env.target_box.centre())
-    }
-
-    /// A button went down at pixel `(x, y)` of a `viewport = (width, height)` viewport: grabs
-    /// the handle under the pointer (primary button), or starts orbiting (primary elsewhere) or
-    /// panning (middle, secondary). Returns whether to redraw.
-    pub fn pointer_down(
-        &mut self,
-        button: PointerButton,
-        x: f32,
-        y: f32,
-        viewport: (f32, f32),
-    ) -> bool {
-        let pointer = Vec2::new(x, y);
-        self.drag = match button {
-            PointerButton::Primary => {
-                let ray = self.camera.ray(x, y, viewport.0, viewport.1);
-                let handles = self.handles();
-                match handles.pick(&ray) {
-                    Some((Handle::Sphere, _)) => {
-                        PlaneDrag::grab(&ray, handles.centre, self.camera.forward())
-                            .map_or(Drag::Orbit(pointer), Drag::Plane)
-                    }
-                    Some((Handle::Axis(axis), _)) => {
-                        AxisDrag::grab(&ray, handles.centre, AXES[axis])
-                            .map_or(Drag::Orbit(pointer), |drag| {
-                                Drag::Axis(drag, self.target().to_array())
-                            })
-                    }
-                    None => Drag::Orbit(pointer),
-                }
-            }
-            PointerButton::Middle | PointerButton::Secondary => Drag::Pan(pointer),
-        };
-        self.drag.active_handle().is_some()
-    }
-
-    /// The pointer moved to `(x, y)`: orbits, pans or drags the target (the robot follows), or,
-    /// with no button held, updates which handle is highlighted. Returns whether to redraw.
-    ///
-    /// # Errors
-    /// As [`set_target`](Self::set_target), while dragging the target (a bug if it fails).
-    pub fn pointer_move(
-        &mut self,
-        x: f32,
-        y: f32,
-        viewport: (f32, f32),
-    ) -> Result<bool, PlaygroundError> {
-        let pointer = Vec2::new(x, y);
-        let ray = self.camera.ray(x, y, viewport.0, viewport.1);
-        match self.drag {
-            Drag::Idle => {
-                let hovered = self.handles().pick(&ray).map(|(handle, _)| handle);
-                let changed = hovered != self.hovered;
-                self.hovered = hovered;
-                Ok(changed)
-            }
-            Drag::Orbit(last) => {
-                let delta = pointer - last;
-                self.camera.rotate(delta.x, delta.y, viewport.1);
-                self.drag = Drag::Orbit(pointer);
-                Ok(delta != Vec2::ZERO)
-            }
-            Drag::Pan(last) => {
-                let delta = pointer - last;
-                self.camera.pan(delta.x, delta.y, viewport);
-                self.drag = Drag::Pan(pointer);
-                Ok(delta != Vec2::ZERO)
-            }
-            Drag::Plane(drag) => match drag.position(&ray) {
-                Some(p) => self.set_target(p.as_dvec3()).map(|_| true),
-                None => Ok(false),
-            },
-            Drag::Axis(drag, start) => match drag.offset(&ray) {
-                Some(s) => {
-                    let requested = DVec3::from(start) + drag.dir().as_dvec3() * f64::from(s);
-                    self.set_target(requested).map(|_| true)
-                }
-                None => Ok(false),
-            },
-        }
-    }
-
-    /// The button was released (or the pointer lost): ends any drag. Returns whether to redraw.
-    pub fn pointer_up(&mut self) -> bool {
-        let was_dragging_a_handle = self.drag.active_handle().is_some();
-        self.drag = Drag::Idle;
-        was_dragging_a_handle
-    }
-
-    /// A wheel turned by `delta_y` pixels (DOM `WheelEvent.deltaY`: positive zooms out).
-    /// Returns whether to redraw.
-    pub fn wheel(&mut self, delta_y: f32) -> bool {
-        let before = self.camera.distance;
-        self.camera.zoom(delta_y);
-        self.camera.distance != before
-    }
-
-    /// The pointer shape for the current state.
-    pub fn cursor(&self) -> Cursor {
-        self.drag.cursor(self.hovered)
-    }
-
-    /// Whether a button is held (a drag, orbit or pan is in progress).
-    pub fn is_dragging(&self) -> bool {
-        self.drag != Drag::Idle
     }
 
     /// Where a world point appears in a `viewport = (width, height)` viewport (pixels, origin
@@ -452,12 +425,14 @@ impl Playground {
     pub fn status_line(&self, backend: &str) -> String {
         let ee = self.ee_position();
         let verdict = match self.verdict() {
-            IkVerdict::Reached => "reached",
-            IkVerdict::Manual => "manual (joints set by hand)",
-            IkVerdict::Unreachable if self.report.clamped => {
+            FollowVerdict::Reached => "reached",
+            FollowVerdict::Manual => "manual (joints set by hand)",
+            FollowVerdict::Unreachable if self.report.clamped => {
                 "unreachable (target clamped to the search box)"
             }
-            IkVerdict::Unreachable => "unreachable (IK did not converge; last good joints kept)",
+            FollowVerdict::Unreachable => {
+                "unreachable (IK did not converge; last good joints kept)"
+            }
         };
         format!(
             "{} · {backend} · EE ({:.3}, {:.3}, {:.3}) m · {} to target · IK {verdict}",
@@ -531,7 +506,7 @@ mod tests {
             let p = Playground::new(id).unwrap();
             assert_eq!(p.robot_id(), id);
             assert_eq!(p.target(), p.env().target_box.centre());
-            assert_eq!(p.verdict(), IkVerdict::Reached, "{id}");
+            assert_eq!(p.verdict(), FollowVerdict::Reached, "{id}");
             assert!(p.distance_to_target() < 1e-9, "{id}");
             // The camera sees the target.
             let seen = pixel_of(&p, p.target().as_vec3());
@@ -587,122 +562,12 @@ mod tests {
     }
 
     #[test]
-    fn dragging_the_sphere_moves_the_target_and_the_robot_follows() {
-        let mut p = ur3();
-        let start = pixel_of(&p, p.target().as_vec3());
-        assert!(p.pointer_down(PointerButton::Primary, start.x, start.y, VIEW));
-        assert_eq!(p.cursor(), Cursor::Grabbing);
-        let ee_before = p.ee_position();
-        // 20 px left: a few centimetres, well inside the search box.
-        let end = start - Vec2::new(20.0, 0.0);
-        assert!(p.pointer_move(end.x, end.y, VIEW).unwrap());
-        assert!(p.target().distance(ee_before) > 0.005);
-        assert_eq!(p.verdict(), IkVerdict::Reached);
-        assert!(p.distance_to_target() < 1e-6);
-        // The target is under the cursor.
-        assert!(pixel_of(&p, p.target().as_vec3()).abs_diff_eq(end, 0.05));
-        assert!(p.pointer_up());
-        assert!(!p.is_dragging());
-    }
-
-    #[test]
-    fn dragging_an_arrow_moves_along_its_axis_only() {
-        let mut p = ur3();
-        let before = p.target();
-        let tip = pixel_of(&p, p.handles().tip(2));
-        p.pointer_down(PointerButton::Primary, tip.x, tip.y, VIEW);
-        p.pointer_move(tip.x + 5.0, tip.y - 15.0, VIEW).unwrap();
-        let after = p.target();
-        assert!(after.z > before.z + 0.005, "{before} → {after}");
-        assert_eq!((after.x, after.y), (before.x, before.y));
-    }
-
-    #[test]
-    fn dragging_out_of_the_search_box_clamps_and_says_unreachable() {
-        let mut p = ur3();
-        let start = pixel_of(&p, p.target().as_vec3());
-        p.pointer_down(PointerButton::Primary, start.x, start.y, VIEW);
-        p.pointer_move(start.x - 400.0, start.y - 300.0, VIEW)
-            .unwrap();
-        let b = p.env().search_box;
-        assert!(p.report().clamped);
-        assert!(b.contains(p.target()));
-        assert!(!b.contains(p.requested_target()));
-        assert_eq!(p.verdict(), IkVerdict::Unreachable);
-        assert!(p.status_line("WebGL2").contains("clamped"));
-        assert!(
-            p.scene(1.0)
-                .meshes
-                .iter()
-                .any(|m| m.color == scene::REQUESTED)
-        );
-    }
-
-    #[test]
-    fn empty_space_orbits_right_button_pans_wheel_zooms() {
-        let mut p = ur3();
-        let camera = *p.camera();
-        p.pointer_down(PointerButton::Primary, 5.0, 5.0, VIEW);
-        assert_eq!(p.cursor(), Cursor::Move);
-        assert!(p.pointer_move(45.0, 5.0, VIEW).unwrap());
-        p.pointer_up();
-        assert_ne!(p.camera().yaw, camera.yaw);
-        assert_eq!(p.camera().target, camera.target);
-        let target = p.target();
-        p.pointer_down(PointerButton::Secondary, 5.0, 5.0, VIEW);
-        p.pointer_move(25.0, 30.0, VIEW).unwrap();
-        p.pointer_up();
-        assert_ne!(p.camera().target, camera.target);
-        assert_eq!(p.target(), target, "panning does not move the target");
-        let distance = p.camera().distance;
-        assert!(p.wheel(120.0));
-        assert!(p.camera().distance > distance);
-    }
-
-    #[test]
-    fn handles_keep_their_size_on_screen() {
-        let mut p = ur3();
-        let on_screen = |p: &Playground| {
-            let h = p.handles();
-            pixel_of(p, h.tip(0)).distance(pixel_of(p, h.centre))
-        };
-        let before = on_screen(&p);
-        p.wheel(-300.0);
-        assert!(
-            (on_screen(&p) - before).abs() < 0.05 * before,
-            "{before} px"
-        );
-        assert!(before > 30.0, "the x arrow is {before} px long");
-    }
-
-    #[test]
-    fn hovering_a_handle_highlights_it() {
-        let mut p = ur3();
-        let at = pixel_of(&p, p.target().as_vec3());
-        assert!(p.pointer_move(at.x, at.y, VIEW).unwrap());
-        assert_eq!(p.cursor(), Cursor::Grab);
-        assert!(
-            !p.pointer_move(at.x, at.y, VIEW).unwrap(),
-            "no change, no redraw"
-        );
-        let highlighted = p
-            .scene(1.0)
-            .overlays
-            .iter()
-            .filter(|m| m.color == scene::HIGHLIGHT)
-            .count();
-        assert_eq!(highlighted, 1);
-        assert!(p.pointer_move(1.0, 1.0, VIEW).unwrap());
-        assert_eq!(p.cursor(), Cursor::Default);
-    }
-
-    #[test]
     fn sliders_set_joints_within_limits_and_the_verdict_turns_manual() {
         let mut p = ur3();
         let target = p.target();
         p.set_joint(0, 100.0).unwrap();
         assert_eq!(p.joints()[0], p.robot().joints()[0].limits().upper);
-        assert_eq!(p.verdict(), IkVerdict::Manual);
+        assert_eq!(p.verdict(), FollowVerdict::Manual);
         assert_eq!(p.target(), target);
         assert!(p.status_line("WebGPU").contains("manual"));
         assert!(matches!(
@@ -719,10 +584,10 @@ mod tests {
         assert!(p.set_joint(1, f64::NAN).is_err());
         // From a nearby hand-set pose IK follows a new target again.
         p.set_joint(0, p.env().home[0] + 0.2).unwrap();
-        assert_eq!(p.verdict(), IkVerdict::Manual);
+        assert_eq!(p.verdict(), FollowVerdict::Manual);
         let report = p.set_target(target + DVec3::new(0.0, 0.03, 0.0)).unwrap();
         assert!(report.converged);
-        assert_eq!(p.verdict(), IkVerdict::Reached);
+        assert_eq!(p.verdict(), FollowVerdict::Reached);
         p.reset().unwrap();
         assert_eq!(p.target(), p.env().target_box.centre());
     }

@@ -1,20 +1,21 @@
-//! The target's handles and the pointer's drag state machine.
+//! Drag handles and the pointer's drag state machine.
 //!
-//! The target carries two kinds of handle ([`Handles`]):
-//! - the **sphere**: grab it and it moves in the camera-facing plane through the target (the
+//! A handle names its [`Subject`] (what it moves: the target today, E2's obstacle next) and its
+//! [`Part`]; each subject carries the same two kinds of part ([`Handles`]):
+//! - the **sphere**: grab it and the subject moves in the camera-facing plane through it (the
 //!   plane's normal is the view direction at grab time), staying under the cursor;
-//! - three **axis arrows** (+x red, +y green, +z blue): grab one and the target slides along that
-//!   world axis only, following the point of the axis closest to the cursor's ray.
+//! - three **axis arrows** (+x red, +y green, +z blue): grab one and the subject slides along
+//!   that world axis only, following the point of the axis closest to the cursor's ray.
 //!
 //! A primary-button press anywhere else orbits the camera, a secondary (or middle) press pans,
 //! the wheel zooms — as three.js `OrbitControls` does ([`render::camera::OrbitCamera`]).
 //! [`Drag`] is the state between a press and its release; the [`Playground`](crate::Playground)
-//! drives it from its pointer methods.
+//! drives it from its pointer methods and routes a handle's drag to its subject.
 //!
-//! Everything here is `f32` picking maths in world coordinates (the render boundary); the
-//! playground turns dragged positions back into `f64` targets.
+//! Everything here is `f32` picking maths in world coordinates (the render boundary); a
+//! [`Grab`] turns dragged positions back into `f64`.
 
-use glam::{Mat4, Quat, Vec2, Vec3};
+use glam::{DVec3, Mat4, Quat, Vec2, Vec3};
 use render::Ray;
 use render::picking::{ray_axis, ray_box, ray_sphere, ray_view_plane};
 
@@ -66,23 +67,50 @@ impl Cursor {
     }
 }
 
-/// A part of the target the pointer can grab.
+/// What a handle moves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Handle {
-    /// The target sphere: drag in the camera-facing plane.
+pub enum Subject {
+    /// The target the robot reaches for.
+    Target,
+    /// The E2 obstacle sphere (the page shows E1, which has none: no handle has it yet).
+    Obstacle,
+}
+
+/// A part of a subject's handles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Part {
+    /// The sphere: drag in the camera-facing plane.
     Sphere,
     /// The arrow along world axis 0 (x), 1 (y) or 2 (z): drag along that axis.
     Axis(usize),
 }
 
-/// The world axes the arrows point along, in [`Handle::Axis`] order.
+/// Something the pointer can grab: a part of a subject's handles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Handle {
+    /// What dragging it moves.
+    pub subject: Subject,
+    /// Which part: it decides how the subject moves.
+    pub part: Part,
+}
+
+impl Handle {
+    /// Part `part` of `subject`'s handles.
+    pub const fn new(subject: Subject, part: Part) -> Self {
+        Self { subject, part }
+    }
+}
+
+/// The world axes the arrows point along, in [`Part::Axis`] order.
 pub const AXES: [Vec3; 3] = [Vec3::X, Vec3::Y, Vec3::Z];
 
-/// The geometry of the target's handles, shared by drawing and picking so that what is seen is
+/// The geometry of one subject's handles, shared by drawing and picking so that what is seen is
 /// what can be grabbed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Handles {
-    /// The target position.
+    /// Whose handles they are.
+    pub subject: Subject,
+    /// The subject's position.
     pub centre: Vec3,
     /// Radius of the drawn target sphere; every other size is a multiple of it.
     pub radius: f32,
@@ -142,13 +170,19 @@ impl Handles {
         Mat4::from_scale_rotation_translation(size, Quat::IDENTITY, 0.5 * (start + end))
     }
 
+    /// Part `part` of these handles.
+    pub fn handle(&self, part: Part) -> Handle {
+        Handle::new(self.subject, part)
+    }
+
     /// The handle `ray` hits first, with its distance along the ray.
     pub fn pick(&self, ray: &Ray) -> Option<(Handle, f32)> {
-        let sphere = ray_sphere(ray, self.centre, self.pick_radius()).map(|t| (Handle::Sphere, t));
+        let sphere = ray_sphere(ray, self.centre, self.pick_radius()).map(|t| (Part::Sphere, t));
         (0..3)
-            .filter_map(|k| ray_box(ray, &self.arrow_pick_box(k)).map(|t| (Handle::Axis(k), t)))
+            .filter_map(|k| ray_box(ray, &self.arrow_pick_box(k)).map(|t| (Part::Axis(k), t)))
             .chain(sphere)
             .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(part, t)| (self.handle(part), t))
     }
 }
 
@@ -211,6 +245,49 @@ impl AxisDrag {
     }
 }
 
+/// A grabbed handle: how the cursor's ray moves its subject.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Grab {
+    /// The sphere: in a camera-facing plane.
+    Plane(PlaneDrag),
+    /// An arrow: along its axis, from the subject's exact position at grab time.
+    Axis {
+        /// The axis line.
+        drag: AxisDrag,
+        /// The subject's `f64` position at grab time (the line's `f32` origin rounds it).
+        start: DVec3,
+    },
+}
+
+impl Grab {
+    /// Grabs `part` of `handles` with `ray`; `start` is the subject's exact position and
+    /// `view_forward` the camera's viewing direction. `None` when the ray misses the sphere's
+    /// plane or runs parallel to the arrow.
+    pub fn new(
+        part: Part,
+        ray: &Ray,
+        handles: &Handles,
+        start: DVec3,
+        view_forward: Vec3,
+    ) -> Option<Self> {
+        match part {
+            Part::Sphere => PlaneDrag::grab(ray, handles.centre, view_forward).map(Self::Plane),
+            Part::Axis(axis) => AxisDrag::grab(ray, handles.centre, AXES[axis % 3])
+                .map(|drag| Self::Axis { drag, start }),
+        }
+    }
+
+    /// Where the subject is with the cursor on `ray`; `None`: keep the last position.
+    pub fn position(&self, ray: &Ray) -> Option<DVec3> {
+        match self {
+            Self::Plane(drag) => drag.position(ray).map(Vec3::as_dvec3),
+            Self::Axis { drag, start } => drag
+                .offset(ray)
+                .map(|s| *start + drag.dir().as_dvec3() * f64::from(s)),
+        }
+    }
+}
+
 /// What the pointer is doing between a press and its release.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum Drag {
@@ -221,10 +298,8 @@ pub enum Drag {
     Orbit(Vec2),
     /// Panning the camera; the last pointer position.
     Pan(Vec2),
-    /// Moving the target in a camera-facing plane.
-    Plane(PlaneDrag),
-    /// Moving the target along an axis; the target's `f64` position at grab time.
-    Axis(AxisDrag, [f64; 3]),
+    /// Dragging a handle: its subject moves.
+    Handle(Handle, Grab),
 }
 
 impl Drag {
@@ -234,15 +309,14 @@ impl Drag {
             Drag::Idle if hovered.is_some() => Cursor::Grab,
             Drag::Idle => Cursor::Default,
             Drag::Orbit(_) | Drag::Pan(_) => Cursor::Move,
-            Drag::Plane(_) | Drag::Axis(..) => Cursor::Grabbing,
+            Drag::Handle(..) => Cursor::Grabbing,
         }
     }
 
     /// The handle being dragged, if any.
     pub fn active_handle(&self) -> Option<Handle> {
         match self {
-            Drag::Plane(_) => Some(Handle::Sphere),
-            Drag::Axis(drag, _) => AXES.iter().position(|a| *a == drag.dir()).map(Handle::Axis),
+            Drag::Handle(handle, _) => Some(*handle),
             _ => None,
         }
     }
@@ -264,6 +338,7 @@ mod tests {
             ..OrbitCamera::default()
         };
         let handles = Handles {
+            subject: Subject::Target,
             centre: Vec3::new(0.32, 0.05, 0.15),
             radius: 0.015,
         };
@@ -275,7 +350,10 @@ mod tests {
         let (camera, handles) = setup();
         let p = camera.project(handles.centre, W, H).unwrap();
         let ray = camera.ray(p.x, p.y, W, H);
-        assert_eq!(handles.pick(&ray).map(|h| h.0), Some(Handle::Sphere));
+        assert_eq!(
+            handles.pick(&ray).map(|h| h.0),
+            Some(Handle::new(Subject::Target, Part::Sphere))
+        );
         let ray = camera.ray(p.x - 80.0, p.y, W, H);
         assert_eq!(handles.pick(&ray), None);
     }
@@ -288,7 +366,7 @@ mod tests {
             let ray = camera.ray(p.x, p.y, W, H);
             assert_eq!(
                 handles.pick(&ray).map(|h| h.0),
-                Some(Handle::Axis(axis)),
+                Some(Handle::new(Subject::Target, Part::Axis(axis))),
                 "axis {axis}"
             );
         }
@@ -364,13 +442,19 @@ mod tests {
     #[test]
     fn cursors_follow_the_state() {
         assert_eq!(Drag::Idle.cursor(None), Cursor::Default);
-        assert_eq!(Drag::Idle.cursor(Some(Handle::Sphere)), Cursor::Grab);
+        let sphere = Handle::new(Subject::Target, Part::Sphere);
+        assert_eq!(Drag::Idle.cursor(Some(sphere)), Cursor::Grab);
         assert_eq!(Drag::Orbit(Vec2::ZERO).cursor(None).css(), "move");
         let ray = Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::NEG_Z);
-        let axis = AxisDrag::grab(&ray, Vec3::ZERO, Vec3::Y).unwrap();
-        let drag = Drag::Axis(axis, [0.0; 3]);
+        let (_, handles) = setup();
+        let handle = handles.handle(Part::Axis(1));
+        let grab = Grab::new(handle.part, &ray, &handles, DVec3::ZERO, Vec3::NEG_Z).unwrap();
+        let drag = Drag::Handle(handle, grab);
         assert_eq!(drag.cursor(None), Cursor::Grabbing);
-        assert_eq!(drag.active_handle(), Some(Handle::Axis(1)));
+        assert_eq!(
+            drag.active_handle(),
+            Some(Handle::new(Subject::Target, Part::Axis(1)))
+        );
         assert_eq!(PointerButton::from_dom(2), Some(PointerButton::Secondary));
         assert_eq!(PointerButton::from_dom(3), None);
     }

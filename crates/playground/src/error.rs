@@ -49,6 +49,12 @@ pub enum PlaygroundError {
         /// The value.
         value: f64,
     },
+    /// An animation speed that is not a finite positive number.
+    #[error("the speed must be a finite number above 0, got {speed}")]
+    InvalidSpeed {
+        /// The speed given.
+        speed: f64,
+    },
     /// Forward or inverse kinematics refused the call (a bug: the playground keeps its joints
     /// inside the limits).
     #[error(transparent)]

@@ -10,18 +10,21 @@
 //! 3. takes the solution only when the solve converged; otherwise the robot keeps its last good
 //!    joints.
 //!
-//! The verdict ([`IkVerdict`]) is *unreachable* when IK did not converge or when the target had
+//! The verdict ([`FollowVerdict`]) is *unreachable* when IK did not converge or when the target had
 //! to be clamped: the robot cannot be at the point the user asked for in either case.
+//!
+//! [`IkFollow`] is the playground's default [`Driver`]: a follower that moves the robot at once.
 
 use glam::{DAffine3, DMat3, DVec3};
 use kinematics::{IkConfig, Robot, ik};
 use robots::Aabb;
 
 use crate::PlaygroundError;
+use crate::driver::{Driver, Retarget, Rig};
 
 /// What the user is told about the robot and the target.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum IkVerdict {
+pub enum FollowVerdict {
     /// The target lies in the search box and IK converged there: the tool is at the target.
     Reached,
     /// IK did not converge (the robot kept its last good joints), or the target was outside
@@ -31,13 +34,13 @@ pub enum IkVerdict {
     Manual,
 }
 
-impl IkVerdict {
+impl FollowVerdict {
     /// `"reached"`, `"unreachable"` or `"manual"` (the names `window.reachlab.state()` uses).
     pub fn as_str(&self) -> &'static str {
         match self {
-            IkVerdict::Reached => "reached",
-            IkVerdict::Unreachable => "unreachable",
-            IkVerdict::Manual => "manual",
+            FollowVerdict::Reached => "reached",
+            FollowVerdict::Unreachable => "unreachable",
+            FollowVerdict::Manual => "manual",
         }
     }
 }
@@ -56,13 +59,13 @@ pub struct FollowReport {
 }
 
 impl FollowReport {
-    /// [`IkVerdict::Reached`] when IK converged on an unclamped target, else
-    /// [`IkVerdict::Unreachable`].
-    pub fn verdict(&self) -> IkVerdict {
+    /// [`FollowVerdict::Reached`] when IK converged on an unclamped target, else
+    /// [`FollowVerdict::Unreachable`].
+    pub fn verdict(&self) -> FollowVerdict {
         if self.converged && !self.clamped {
-            IkVerdict::Reached
+            FollowVerdict::Reached
         } else {
-            IkVerdict::Unreachable
+            FollowVerdict::Unreachable
         }
     }
 }
@@ -142,6 +145,36 @@ impl Follower {
     }
 }
 
+/// The IK-follow driver: the robot follows each new target at once, by [`Follower::follow`]
+/// from its current joints; nothing animates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IkFollow {
+    follower: Follower,
+}
+
+impl IkFollow {
+    /// A driver that follows with `follower`.
+    pub fn new(follower: Follower) -> Self {
+        Self { follower }
+    }
+
+    /// The follower.
+    pub fn follower(&self) -> &Follower {
+        &self.follower
+    }
+}
+
+impl Driver for IkFollow {
+    fn retarget(&mut self, rig: &Rig<'_>, requested: DVec3) -> Result<Retarget, PlaygroundError> {
+        let mut joints = rig.joints.to_vec();
+        let report = self.follower.follow(rig.robot, &mut joints, requested)?;
+        Ok(Retarget {
+            report,
+            joints: Some(joints),
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use robots::EnvId;
@@ -162,7 +195,7 @@ mod tests {
         let target = follower.search_box().centre() + DVec3::new(0.03, -0.05, 0.02);
         let report = follower.follow(&robot, &mut q, target).unwrap();
         assert!(report.converged && !report.clamped);
-        assert_eq!(report.verdict(), IkVerdict::Reached);
+        assert_eq!(report.verdict(), FollowVerdict::Reached);
         let pose = robot.ee_pose(&q).unwrap();
         assert!(pose.translation.distance(target) < 1e-9);
         assert!(pose.matrix3.abs_diff_eq(follower.orientation(), 1e-9));
@@ -179,7 +212,7 @@ mod tests {
         assert_eq!(report.requested, requested);
         assert_eq!(report.target, DVec3::new(b.max.x, b.centre().y, b.min.z));
         assert!(b.contains(report.target));
-        assert_eq!(report.verdict(), IkVerdict::Unreachable);
+        assert_eq!(report.verdict(), FollowVerdict::Unreachable);
     }
 
     #[test]
@@ -195,7 +228,7 @@ mod tests {
         let before = q.clone();
         let report = follower.follow(&robot, &mut q, DVec3::splat(2.5)).unwrap();
         assert!(!report.converged && !report.clamped);
-        assert_eq!(report.verdict(), IkVerdict::Unreachable);
+        assert_eq!(report.verdict(), FollowVerdict::Unreachable);
         assert_eq!(q, before);
     }
 
@@ -222,7 +255,7 @@ mod tests {
             let report = follower
                 .follow(&package.robot, &mut q, env.target_box.centre())
                 .unwrap();
-            assert_eq!(report.verdict(), IkVerdict::Reached, "{id}");
+            assert_eq!(report.verdict(), FollowVerdict::Reached, "{id}");
         }
     }
 }

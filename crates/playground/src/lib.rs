@@ -4,11 +4,15 @@
 //! # Layout
 //! Everything but the `web` module (wasm32 only) is target-agnostic and tested natively:
 //! - [`app`]: the [`Playground`] — the robot, its joints, the target, the IK verdict, the camera,
-//!   what is shown — and its input methods (pointer, wheel, sliders, scripted calls);
+//!   what is shown — and its input methods (pointer, wheel, sliders, scripted calls) and its
+//!   per-frame [`update`](Playground::update);
+//! - [`driver`]: the [`Driver`] seam — what moves the robot when the target moves and over time;
+//! - [`clock`]: animation time from the frame loop's timestamps, with speed and pause;
 //! - [`follow`]: clamping the target to the search box and following it with
-//!   [`kinematics::ik::solve`] at the home orientation;
-//! - [`drag`]: the target's handles (a sphere for a camera-facing plane drag, three axis arrows for
-//!   a constrained drag) and the pointer state machine (drag a handle, orbit, pan);
+//!   [`kinematics::ik::solve`] at the home orientation; [`IkFollow`], the default driver;
+//! - [`drag`]: handles that name their [`Subject`] (a sphere for a camera-facing plane drag,
+//!   three axis arrows for a constrained drag) and the pointer state machine (drag a handle,
+//!   orbit, pan);
 //! - [`scene`]: the [`render::Scene`] of a frame — robot visuals placed by forward kinematics,
 //!   the search box (yellow) and target box (green) as in the paper's Figure 5, the target, the
 //!   colliders' boxes on demand;
@@ -16,8 +20,9 @@
 //! - `web` (wasm32 only): the page — canvas, plain HTML controls, the `window.reachlab` API
 //!   (see `web/index.html` and the README for the page, `cargo xtask serve` to run it).
 //!
-//! A native window can reuse [`Playground`] as it is: feed it pointer events in window pixels and
-//! draw [`Playground::scene`] with [`render::Renderer`].
+//! A native window can reuse [`Playground`] as it is: feed it pointer events in window pixels,
+//! call [`Playground::update`] each frame (keep redrawing while
+//! [`Playground::wants_frames`]) and draw [`Playground::scene`] with [`render::Renderer`].
 //!
 //! # Numbers
 //! Kinematics in `f64` (metres, radians); `f32` only where the renderer and the picking maths
@@ -32,7 +37,9 @@
 //!   target.
 
 pub mod app;
+pub mod clock;
 pub mod drag;
+pub mod driver;
 mod error;
 pub mod follow;
 pub mod scene;
@@ -41,7 +48,9 @@ pub mod stats;
 pub mod web;
 
 pub use app::{DEFAULT_ROBOT, Playground, resolve_robot_id, robot_display_name};
-pub use drag::{Cursor, Handle, PointerButton};
+pub use clock::{Clock, Tick};
+pub use drag::{Cursor, Handle, Part, PointerButton, Subject};
+pub use driver::{Driver, Retarget, Rig};
 pub use error::PlaygroundError;
-pub use follow::{FollowReport, IkVerdict};
+pub use follow::{FollowReport, FollowVerdict, IkFollow};
 pub use scene::ViewOptions;

@@ -18,8 +18,8 @@ use kinematics::{Frames, Geometry, Robot};
 use render::{CameraMatrices, Color, Grid, Line, MeshInstance, Scene, Shape, WireBox};
 use robots::{Aabb, EnvSpec};
 
-use crate::drag::{AXES, Handle, Handles};
-use crate::follow::IkVerdict;
+use crate::drag::{AXES, Handle, Handles, Part};
+use crate::follow::FollowVerdict;
 
 /// Background: a dark slate, so the yellow and green wireframes stand out.
 pub const BACKGROUND: Color = [0.12, 0.13, 0.15, 1.0];
@@ -85,7 +85,7 @@ pub struct SceneView<'a> {
     /// The target as requested, before clamping.
     pub requested: DVec3,
     /// The IK verdict (colours the target).
-    pub verdict: IkVerdict,
+    pub verdict: FollowVerdict,
     /// The handle under the pointer or being dragged.
     pub highlighted: Option<Handle>,
     /// What to show.
@@ -248,8 +248,8 @@ pub fn robot_bounds(robot: &Robot, frames: &Frames) -> Option<Aabb> {
     bounds
 }
 
-fn handle_color(view: &SceneView<'_>, handle: Handle, normal: Color) -> Color {
-    if view.highlighted == Some(handle) {
+fn handle_color(view: &SceneView<'_>, part: Part, normal: Color) -> Color {
+    if view.highlighted == Some(view.handles.handle(part)) {
         HIGHLIGHT
     } else {
         normal
@@ -259,7 +259,7 @@ fn handle_color(view: &SceneView<'_>, handle: Handle, normal: Color) -> Color {
 /// The target sphere, its arrows, and the requested point when it was clamped.
 fn target_marks(view: &SceneView<'_>, scene: &mut Scene) {
     let handles = &view.handles;
-    let sphere = if view.verdict == IkVerdict::Unreachable {
+    let sphere = if view.verdict == FollowVerdict::Unreachable {
         TARGET_UNREACHABLE
     } else {
         TARGET
@@ -272,10 +272,10 @@ fn target_marks(view: &SceneView<'_>, scene: &mut Scene) {
             Quat::IDENTITY,
             handles.centre,
         ),
-        color: handle_color(view, Handle::Sphere, sphere),
+        color: handle_color(view, Part::Sphere, sphere),
     });
     for (axis, &axis_color) in AXIS_COLORS.iter().enumerate() {
-        let color = handle_color(view, Handle::Axis(axis), axis_color);
+        let color = handle_color(view, Part::Axis(axis), axis_color);
         scene.overlays.push(MeshInstance {
             shape: Shape::Cylinder,
             transform: handles.shaft_transform(axis),
@@ -333,6 +333,7 @@ mod tests {
     use robots::EnvId;
 
     use super::*;
+    use crate::drag::Subject;
 
     fn view_of<'a>(
         package: &'a robots::RobotPackage,
@@ -345,11 +346,12 @@ mod tests {
             frames,
             env,
             handles: Handles {
+                subject: Subject::Target,
                 centre: env.target_box.centre().as_vec3(),
                 radius: 0.01,
             },
             requested: env.target_box.centre(),
-            verdict: IkVerdict::Reached,
+            verdict: FollowVerdict::Reached,
             highlighted: None,
             options,
             grid: Grid::default(),
@@ -456,8 +458,8 @@ mod tests {
         let mut view = view_of(&package, e2, &frames, ViewOptions::default());
         view.requested = e2.search_box.max + DVec3::splat(0.1);
         view.handles.centre = e2.search_box.max.as_vec3();
-        view.verdict = IkVerdict::Unreachable;
-        view.highlighted = Some(Handle::Axis(2));
+        view.verdict = FollowVerdict::Unreachable;
+        view.highlighted = Some(Handle::new(Subject::Target, Part::Axis(2)));
         let scene = build(&view);
         assert!(scene.wire_boxes.iter().any(|b| b.color == OBSTACLE));
         assert!(scene.meshes.iter().any(|m| m.color == OBSTACLE));

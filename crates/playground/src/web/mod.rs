@@ -1,0 +1,200 @@
+//! The web page (wasm32 only): a canvas drawn with wgpu (WebGPU where the browser offers it,
+//! else WebGL2), plain HTML controls, and the `window.reachlab` API.
+//!
+//! `web/main.js` calls [`start`] once; it finds the page's elements by the ids in [`ids`],
+//! loads the robot named by `?robot=<id>` (the UR3 and a message for an unknown id), sets up
+//! the GPU, wires the canvas's pointer and wheel events and the controls to the
+//! [`Playground`], and resolves to the [`WebHandle`] that `main.js` publishes as
+//! `window.reachlab`.
+//!
+//! # Frame loop
+//! Each `requestAnimationFrame` callback advances the playground's driver
+//! ([`Playground::update`]), then draws if anything changed: input, a scripted call, a resize
+//! or the driver's animation. The loop keeps requesting frames while something moves (the
+//! driver animates, a drag is in progress, or [`WebHandle::set_continuous`] is on, for
+//! benchmarks) and goes idle otherwise; input wakes it.
+//!
+//! # Layout
+//! | file | what |
+//! |---|---|
+//! | `gpu.rs` | adapter, device, canvas surface, renderer; drawing one frame |
+//! | `dom.rs` | the page's elements, the robot picker and sliders, keeping them in step |
+//! | `events.rs` | pointer, wheel, control and window listeners |
+//! | `frame.rs` | the `requestAnimationFrame` loop and the state the callbacks share |
+//! | `api.rs` | [`WebHandle`], the `window.reachlab` API |
+//! | `messages.rs` | warnings and errors on the page, the panic hook, the stop switch |
+//!
+//! # Failures
+//! - a panic shows its message on the page (and in the console, with a stack trace) and stops
+//!   drawing and input: after a panic the module aborts, nothing inside it can be trusted;
+//! - a lost GPU context or device (WebGL `webglcontextlost`, the WebGPU device's lost promise,
+//!   a lost surface) shows a message instead of leaving a frozen canvas;
+//! - errors from controls and scripts are shown on the page (and thrown to the script).
+//!
+//! # URL parameters
+//! `?robot=<id>` (one of [`robots::BUILTIN`]); `?backend=webgl2` or `?backend=webgpu` forces a
+//! backend (default: WebGPU when an adapter exists, else WebGL2).
+
+mod api;
+mod dom;
+mod events;
+mod frame;
+mod gpu;
+mod messages;
+
+use render::wgpu;
+use wasm_bindgen::JsCast as _;
+use wasm_bindgen::prelude::{JsError, JsValue, wasm_bindgen};
+
+pub use api::WebHandle;
+use dom::Dom;
+pub use dom::ids;
+use frame::Shared;
+use gpu::Gpu;
+use messages::{Level, hide_message, install_panic_hook, show_message, stop};
+
+use crate::stats::FrameStats;
+use crate::{Playground, PlaygroundError, resolve_robot_id, robot_display_name};
+
+/// Everything the page's callbacks share.
+struct WebApp {
+    playground: Playground,
+    gpu: Gpu,
+    dom: Dom,
+    frames: u64,
+    first_frame_ms: Option<f64>,
+    stats: FrameStats,
+}
+
+impl WebApp {
+    /// `performance.now()`, milliseconds.
+    fn now(&self) -> f64 {
+        self.dom.window.performance().map_or(0.0, |p| p.now())
+    }
+
+    /// Draws a frame; `Ok(false)`: no surface texture this time.
+    fn draw(&mut self) -> Result<bool, String> {
+        let start = self.now();
+        let (css, device) = self.dom.canvas_size();
+        if (self.dom.canvas.width(), self.dom.canvas.height()) != device {
+            self.dom.canvas.set_width(device.0);
+            self.dom.canvas.set_height(device.1);
+        }
+        self.gpu.resize(device.0, device.1);
+        if !self.gpu.draw(&self.playground, css.0 / css.1)? {
+            return Ok(false);
+        }
+        let end = self.now();
+        self.frames += 1;
+        self.first_frame_ms.get_or_insert(end);
+        self.stats.record(start, end - start);
+        Ok(true)
+    }
+
+    /// Puts the controls and the status line in line with the playground.
+    fn sync(&self) {
+        self.dom.sync(&self.playground, self.gpu.backend);
+    }
+
+    /// The canvas's CSS size: the viewport of pointer events.
+    fn viewport(&self) -> (f32, f32) {
+        self.dom.canvas_size().0
+    }
+
+    /// Switches robot and rebuilds the sliders; keeps `?robot=` in the URL in step (other
+    /// parameters stay).
+    fn set_robot(&mut self, id: &str) -> Result<(), PlaygroundError> {
+        self.playground.set_robot(id)?;
+        if let Err(e) = self.dom.build_sliders(&self.playground) {
+            web_sys::console::error_2(&"rebuilding the joint sliders failed:".into(), &e);
+        }
+        if let Err(e) = self.dom.set_query("robot", id) {
+            web_sys::console::warn_2(&"could not update the URL:".into(), &e);
+        }
+        hide_message();
+        Ok(())
+    }
+}
+
+/// Starts the playground in the page (see the [module docs](self)); `web/main.js` publishes the
+/// handle as `window.reachlab`.
+///
+/// # Errors
+/// When the page lacks an element of [`ids`], or no WebGPU/WebGL2 adapter or device can be
+/// had; the message is also shown on the page.
+#[wasm_bindgen]
+pub async fn start() -> Result<WebHandle, JsError> {
+    install_panic_hook();
+    start_inner().await.map_err(|e| {
+        stop(&format!("The playground could not start: {e}"));
+        JsError::new(&e)
+    })
+}
+
+async fn start_inner() -> Result<WebHandle, String> {
+    let window = web_sys::window().ok_or("no window")?;
+    let mut dom = Dom::find(window)?;
+
+    let performance = dom.window.performance();
+    let now = || performance.as_ref().map_or(0.0, |p| p.now());
+    let started = now();
+    let (id, unknown) = resolve_robot_id(dom.query("robot").as_deref());
+    let playground = Playground::new(id).map_err(|e| e.to_string())?;
+    let names: Vec<(&'static str, String)> = robots::BUILTIN
+        .iter()
+        .map(|&id| (id, robot_display_name(id).unwrap_or_else(|| id.to_owned())))
+        .collect();
+    let robot_loaded = now();
+    dom.fill_robots(&names).map_err(js_error)?;
+    dom.build_sliders(&playground).map_err(js_error)?;
+
+    let backends = match dom.query("backend").as_deref() {
+        Some("webgl2") => wgpu::Backends::GL,
+        Some("webgpu") => wgpu::Backends::BROWSER_WEBGPU,
+        _ => wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL,
+    };
+    let (_, device_size) = dom.canvas_size();
+    dom.canvas.set_width(device_size.0);
+    dom.canvas.set_height(device_size.1);
+    let gpu = Gpu::new(&dom.canvas, backends).await?;
+    web_sys::console::info_1(&JsValue::from_str(&format!(
+        "reachlab playground: start at {started:.0} ms; robot loaded in {:.1} ms, GPU ready in {:.1} ms",
+        robot_loaded - started,
+        now() - robot_loaded
+    )));
+
+    let app = WebApp {
+        playground,
+        gpu,
+        dom,
+        frames: 0,
+        first_frame_ms: None,
+        stats: FrameStats::default(),
+    };
+    app.sync();
+    let shared = Shared::new(app);
+    events::wire(&shared).map_err(js_error)?;
+    if let Some(error) = unknown {
+        show_message(
+            Level::Warning,
+            &format!(
+                "{error}. Showing the {} instead.",
+                shared.app.borrow().playground.robot_name()
+            ),
+        );
+    }
+    shared.request_redraw();
+    Ok(WebHandle::new(shared))
+}
+
+/// The message of a JavaScript error value.
+fn js_error(value: JsValue) -> String {
+    value
+        .as_string()
+        .or_else(|| {
+            value
+                .dyn_ref::<js_sys::Error>()
+                .map(|e| String::from(e.message()))
+        })
+        .unwrap_or_else(|| format!("{value:?}"))
+}
