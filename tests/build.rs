@@ -57,4 +57,60 @@ fn main() {
     if let Err(e) = fs::write(out.join("reference_paths.rs"), code) {
         panic!("cannot write the generated reference module: {e}");
     }
+    if let Err(e) = fs::write(
+        out.join("pretrained_index.rs"),
+        pretrained_index(&repo.join("pretrained")),
+    ) {
+        panic!("cannot write the generated pretrained index: {e}");
+    }
+}
+
+/// Every `pretrained/<robot>/<env>/<algo>/policy.json` with its weights, embedded, so that the
+/// shipped policies are tested on both targets without a list to keep up to date.
+fn pretrained_index(root: &std::path::Path) -> String {
+    println!("cargo::rerun-if-changed={}", root.display());
+    let mut found = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        println!("cargo::rerun-if-changed={}", dir.display());
+        let Ok(entries) = fs::read_dir(&dir) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.file_name().is_some_and(|n| n == "policy.json") {
+                found.push(path);
+            }
+        }
+    }
+    found.sort();
+    let mut code = String::from(
+        "/// The policies of `pretrained/`, embedded.\npub static SHIPPED: &[ShippedPolicy] = &[\n",
+    );
+    for json_path in found {
+        println!("cargo::rerun-if-changed={}", json_path.display());
+        let Some(dir) = json_path.parent() else {
+            continue;
+        };
+        let text = fs::read_to_string(&json_path).unwrap_or_default();
+        let weights = serde_json::from_str::<serde_json::Value>(&text)
+            .ok()
+            .and_then(|v| v["weights"].as_str().map(str::to_owned))
+            .unwrap_or_else(|| "actor.bpk".into());
+        let weights_path = dir.join(&weights);
+        println!("cargo::rerun-if-changed={}", weights_path.display());
+        let name = dir
+            .strip_prefix(root)
+            .map(|p| p.to_string_lossy().replace('\\', "/"))
+            .unwrap_or_default();
+        code.push_str(&format!(
+            "    ShippedPolicy {{ dir: {name:?}, json: include_str!({:?}), weights: include_bytes!({:?}) }},\n",
+            json_path.display().to_string(),
+            weights_path.display().to_string()
+        ));
+    }
+    code.push_str("];\n");
+    code
 }

@@ -16,6 +16,27 @@ mod generated {
 
 pub use robots;
 
+/// A policy folder of `pretrained/`, embedded at build time.
+#[derive(Debug, Clone, Copy)]
+pub struct ShippedPolicy {
+    /// `<robot>/<env>/<algo>`.
+    pub dir: &'static str,
+    /// `policy.json`.
+    pub json: &'static str,
+    /// The weights file it names.
+    pub weights: &'static [u8],
+}
+
+mod pretrained_index {
+    use super::ShippedPolicy;
+    include!(concat!(env!("OUT_DIR"), "/pretrained_index.rs"));
+}
+
+/// Every policy folder of `pretrained/` (found at build time).
+pub fn shipped_policies() -> &'static [ShippedPolicy] {
+    pretrained_index::SHIPPED
+}
+
 /// Prints a line to the test output (stdout natively, the console under wasm-bindgen-test).
 pub fn note(message: &str) {
     #[cfg(target_arch = "wasm32")]

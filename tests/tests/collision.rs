@@ -19,7 +19,7 @@ fn self_and_obstacle_verdicts_agree_with_the_paper_on_every_case() {
     let mut total = 0;
     for (id, entry) in entries(&doc["robots"]) {
         let package = robots::builtin(id).unwrap_or_else(|e| panic!("{id}: {e}"));
-        let model = CollisionModel::from_package(&package).expect("model");
+        let model = CollisionModel::new(&package.robot, &package.spec.self_pairs).expect("model");
         let obstacle = package
             .spec
             .env(EnvId::E2)

@@ -270,7 +270,7 @@ fn open_loop_replay_matches_every_robot() {
                 check_ik(&label, step, &ours, env.joints(), THETA_TOL);
                 // The reward formula on the recorded positions.
                 let achieved = f32x3(&step["achieved_goal"]);
-                let r = env.reward(&achieved, &desired);
+                let r = env.reward(&achieved, &desired).expect("reward");
                 let d = (f64::from(r) - step["reward"].as_f64().expect("reward")).abs();
                 assert!(d <= REWARD_TOL, "{label}: reward formula off by {d:e}");
                 // Positions and velocity where the simulator tracked the move exactly.

@@ -115,7 +115,7 @@ fn breakdown(id: &str, env_id: EnvId) -> Result<[f64; 4]> {
     let t = Instant::now();
     for theta in &solutions {
         robot.frames_into(theta, &mut frames)?;
-        model.place_frames(&robot.base(), &frames, &mut placement);
+        model.place_frames(&robot.base(), &frames, &mut placement)?;
         black_box(model.self_collision(&placement)?);
         if let Some(o) = &spec.obstacle {
             black_box(model.obstacle_collision(&placement, &o.aabb())?);

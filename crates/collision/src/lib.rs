@@ -20,12 +20,12 @@
 //! Boxes take parry's cuboid–cuboid fast path. Spheres, cylinders and capsules (URDF: along local
 //! z) use parry's generic queries. Meshes are refused ([`CollisionError::UnsupportedGeometry`]).
 
+use geometry::Aabb;
 use kinematics::glam::{DAffine3, DQuat, DVec3};
 use kinematics::{FrameRef, Geometry, KinematicsError, Robot, rotation};
 use parry3d_f64::math::Pose;
 use parry3d_f64::query::{self, details};
 use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, Shape};
-use robots::{Aabb, RobotPackage};
 use thiserror::Error;
 
 /// Why a collision model could not be built.
@@ -52,6 +52,17 @@ pub enum CollisionError {
         /// Number of colliders.
         count: usize,
     },
+    /// Colliders hang on joint frames that were not given.
+    #[error("the colliders need {needed} joint frames; {got} were given")]
+    TooFewFrames {
+        /// Joint frames the colliders hang on (the highest frame index + 1).
+        needed: usize,
+        /// Joint frames given.
+        got: usize,
+    },
+    /// A kinematics call was refused (a bad joint vector).
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
     /// The placement was made for another model.
     #[error("the placement holds {got} poses; the model has {expected} colliders")]
     PlacementMismatch {
@@ -96,6 +107,8 @@ struct Part {
 pub struct CollisionModel {
     parts: Vec<Part>,
     self_pairs: Vec<(usize, usize)>,
+    /// Joint frames the parts need (highest `FrameRef::Joint` index + 1).
+    frames_needed: usize,
 }
 
 /// World poses of every collider at one configuration; reuse it across calls to avoid
@@ -182,18 +195,19 @@ impl CollisionModel {
                 });
             }
         }
+        let frames_needed = parts
+            .iter()
+            .filter_map(|p| match p.frame {
+                FrameRef::Joint(k) => Some(k + 1),
+                _ => None,
+            })
+            .max()
+            .unwrap_or(0);
         Ok(Self {
             parts,
             self_pairs: self_pairs.to_vec(),
+            frames_needed,
         })
-    }
-
-    /// The model of a robot package (its spec's pair list).
-    ///
-    /// # Errors
-    /// As [`CollisionModel::new`].
-    pub fn from_package(package: &RobotPackage) -> Result<Self, CollisionError> {
-        Self::new(&package.robot, &package.spec.self_pairs)
     }
 
     /// Number of colliders.
@@ -217,32 +231,48 @@ impl CollisionModel {
     }
 
     /// Places the colliders from frames computed elsewhere (`base` and the joint frames).
-    pub fn place_frames(&self, base: &DAffine3, joints: &[DAffine3], placement: &mut Placement) {
-        let base_pose = pose_of(base);
+    ///
+    /// # Errors
+    /// [`CollisionError::TooFewFrames`] when a collider hangs on a joint frame beyond `joints`
+    /// (the placement is then empty).
+    pub fn place_frames(
+        &self,
+        base: &DAffine3,
+        joints: &[DAffine3],
+        placement: &mut Placement,
+    ) -> Result<(), CollisionError> {
         placement.poses.clear();
+        if joints.len() < self.frames_needed {
+            return Err(CollisionError::TooFewFrames {
+                needed: self.frames_needed,
+                got: joints.len(),
+            });
+        }
+        let base_pose = pose_of(base);
         for part in &self.parts {
             let frame = match part.frame {
                 FrameRef::World => Pose::IDENTITY,
                 FrameRef::Base => base_pose,
-                FrameRef::Joint(k) => joints.get(k).map_or(Pose::IDENTITY, pose_of),
+                FrameRef::Joint(k) => pose_of(&joints[k]),
             };
             placement.poses.push(frame * part.offset);
         }
+        Ok(())
     }
 
     /// Places the colliders at joint values `q` of `robot`.
     ///
     /// # Errors
-    /// A bad joint vector.
+    /// A bad joint vector ([`CollisionError::Kinematics`]), a model of another robot
+    /// ([`CollisionError::TooFewFrames`]).
     pub fn place(
         &self,
         robot: &Robot,
         q: &[f64],
         placement: &mut Placement,
-    ) -> Result<(), KinematicsError> {
+    ) -> Result<(), CollisionError> {
         let frames = robot.forward_kinematics(q)?;
-        self.place_frames(&frames.base, &frames.joints, placement);
-        Ok(())
+        self.place_frames(&frames.base, &frames.joints, placement)
     }
 
     fn check(&self, placement: &Placement) -> Result<(), CollisionError> {
@@ -579,5 +609,30 @@ mod tests {
             CollisionModel::new(&robot, &[(0, 3)]),
             Err(CollisionError::UnsupportedGeometry { .. })
         ));
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn too_few_frames_is_an_error_not_a_panic() {
+        let (robot, model) = two_boxes();
+        let mut p = Placement::default();
+        let frames = robot.forward_kinematics(&[0.0]).unwrap();
+        assert!(matches!(
+            model.place_frames(&frames.base, &[], &mut p),
+            Err(CollisionError::TooFewFrames { needed: 1, got: 0 })
+        ));
+        assert!(p.is_empty());
+        // An empty placement is then refused by every query, not read out of range.
+        assert!(matches!(
+            model.self_collision(&p),
+            Err(CollisionError::PlacementMismatch { .. })
+        ));
+        assert!(matches!(
+            model.place(&robot, &[0.0, 1.0], &mut p),
+            Err(CollisionError::Kinematics(_))
+        ));
+        model
+            .place_frames(&frames.base, &frames.joints, &mut p)
+            .unwrap();
+        assert_eq!(p.len(), 2);
     }
 }

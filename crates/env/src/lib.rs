@@ -38,8 +38,27 @@
 //!   entropy at every reset); `reset(Some(seed))` makes an episode reproducible.
 //! - A step after the episode ended is an error ([`EnvError::NeedsReset`]), not undefined.
 
-mod config;
-mod reach;
+//!
+//! # Structure
+//! [`ReachEnv`] composes an [`Arm`] (joints, the IK command, the trajectory of each move,
+//! collision checks against a set of obstacle boxes) and a [`ReachTask`] (target and obstacle
+//! sampling, observation, reward, episode end). Which environment it is, is data: the reach
+//! spec's section and its obstacle rule ([`ObstacleRule`]). An [`EnvDescriptor`] (robot,
+//! environment, [`EnvOptions`]) is what a policy file records and what rebuilds the identical
+//! environment anywhere.
 
+mod arm;
+mod config;
+mod descriptor;
+mod error;
+mod info;
+mod reach;
+mod task;
+
+pub use arm::{Arm, Move, paper_target_rotation};
 pub use config::{Cause, ReachConfig};
-pub use reach::{EnvError, EnvState, IkVerdict, ReachEnv, ReachInfo, paper_target_rotation};
+pub use descriptor::{EnvDescriptor, EnvOptions};
+pub use error::EnvError;
+pub use info::{CommandVerdict, EnvState, ReachInfo};
+pub use reach::ReachEnv;
+pub use task::{GOAL_DIM, ObstacleRule, ReachTask, StepEnd, reach_reward};

@@ -1,218 +1,23 @@
-use collision::{CollisionError, CollisionModel, Placement};
-use gym::{BoxSpace, GoalEnv, GoalObs, GoalSpaces, GymError, Step, StepInfo};
-use kinematics::glam::{DAffine3, DMat3, DVec3};
-use kinematics::{KinematicsError, MAX_DOF, Robot, ik, rotation};
-use rand::rngs::Xoshiro256PlusPlus;
-use rand::{RngExt, SeedableRng};
-use robots::{EnvSpec, Obstacle, RobotPackage, SpecError};
-use thiserror::Error;
+use geometry::Obstacle;
+use gym::{BoxSpace, GoalEnv, GoalObs, GoalSpaces, GymError, Step};
+use kinematics::Robot;
+use kinematics::glam::DVec3;
+use robots::{EnvSpec, RobotPackage};
 
-use crate::{Cause, ReachConfig};
+use crate::arm::{Arm, Move};
+use crate::task::{GOAL_DIM, ReachTask};
+use crate::{
+    Cause, CommandVerdict, EnvDescriptor, EnvError, EnvOptions, EnvState, ReachConfig, ReachInfo,
+};
 
-/// Why the environment refused a call. Every refusal leaves the state untouched.
-#[derive(Debug, Clone, PartialEq, Error)]
-#[non_exhaustive]
-pub enum EnvError {
-    /// The robot package or its spec is unusable.
-    #[error(transparent)]
-    Spec(#[from] SpecError),
-    /// The collision model could not be built.
-    #[error(transparent)]
-    Collision(#[from] CollisionError),
-    /// A kinematics call was refused (a defect if it happens inside a step).
-    #[error(transparent)]
-    Kinematics(#[from] KinematicsError),
-    /// A configuration value is unusable.
-    #[error("invalid configuration: {field} {reason}")]
-    InvalidConfig {
-        /// The setting.
-        field: &'static str,
-        /// What is wrong.
-        reason: &'static str,
-    },
-    /// The action has the wrong length or is not finite.
-    #[error("invalid action: {reason}")]
-    InvalidAction {
-        /// What is wrong.
-        reason: String,
-    },
-    /// `step` after the episode ended.
-    #[error("the episode is over: call reset before stepping again")]
-    NeedsReset,
-    /// A target or obstacle position outside the region the task allows.
-    #[error("{what} at {point:?} lies outside the search box")]
-    OutsideAllowedRegion {
-        /// `"target"` or `"obstacle"`.
-        what: &'static str,
-        /// The refused point.
-        point: [f64; 3],
-    },
-    /// The environment has no obstacle to move (E1).
-    #[error("this environment has no obstacle")]
-    NoObstacle,
-    /// A state to restore is inconsistent with the robot.
-    #[error("invalid state: {reason}")]
-    InvalidState {
-        /// What is wrong.
-        reason: String,
-    },
-}
-
-impl From<EnvError> for GymError {
-    fn from(e: EnvError) -> Self {
-        match e {
-            EnvError::InvalidAction { reason } => GymError::InvalidAction { reason },
-            EnvError::NeedsReset => GymError::NeedsReset,
-            other => GymError::Env(other.to_string()),
-        }
-    }
-}
-
-/// The IK verdict of a step whose command was inside the search box.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct IkVerdict {
-    /// The solver reached the tolerance at every waypoint.
-    pub converged: bool,
-    /// The result is near a singularity.
-    pub near_singular: bool,
-    /// Two listed colliders overlap at the result.
-    pub self_collision: bool,
-    /// A collider overlaps the obstacle at the result (tested, as in the paper's code, only when
-    /// the result passed the three checks before).
-    pub obstacle_collision: bool,
-    /// Collisions along the trajectory (only with `swept_collision_check`).
-    pub swept_collision: Option<Cause>,
-    /// The step was accepted.
-    pub accepted: bool,
-    /// The solver's iteration count (RoLE's convention).
-    pub iterations: u32,
-}
-
-impl IkVerdict {
-    /// Why the step was refused, in the paper's order of checks.
-    pub fn cause(&self) -> Option<Cause> {
-        if !self.converged {
-            Some(Cause::IkNotConverged)
-        } else if self.near_singular {
-            Some(Cause::NearSingular)
-        } else if self.self_collision {
-            Some(Cause::SelfCollision)
-        } else if self.obstacle_collision {
-            Some(Cause::ObstacleCollision)
-        } else {
-            self.swept_collision
-        }
-    }
-}
-
-/// What a step reports besides observation and reward.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ReachInfo {
-    /// `|p − p_d| < threshold` (equals `terminated`).
-    pub is_success: bool,
-    /// Why the episode was cut short, if it was (a failure takes precedence over the time limit).
-    pub cause: Option<Cause>,
-    /// `|p − p_d|` (float32, as the reward uses it).
-    pub position_error: f32,
-    /// The commanded tool position (`None` after a reset).
-    pub command: Option<[f32; 3]>,
-    /// The command lay inside the search box (the IK was called).
-    pub inside_search_box: bool,
-    /// The IK verdict when it was called.
-    pub ik: Option<IkVerdict>,
-}
-
-impl StepInfo for ReachInfo {
-    fn is_success(&self) -> bool {
-        self.is_success
-    }
-}
-
-/// Everything that evolves during an episode: enough to save and restore it exactly.
-#[derive(Debug, Clone, PartialEq)]
-pub struct EnvState {
-    /// Joint values.
-    pub joints: Vec<f64>,
-    /// Tool position (float32, as observed).
-    pub achieved: [f32; 3],
-    /// Tool velocity as observed.
-    pub velocity: [f32; 3],
-    /// The target.
-    pub desired: [f32; 3],
-    /// The obstacle centre (E2).
-    pub obstacle_centre: Option<[f64; 3]>,
-    /// Steps taken in this episode.
-    pub elapsed_steps: u32,
-    /// The episode has ended.
-    pub done: bool,
-}
-
-/// The IK target orientation exactly as the paper's env builds it each step: the home
-/// quaternion `q_0` held in float32, turned into a matrix in float32 arithmetic (RoLE's
-/// unnormalised "homogeneous" form), stored as float32.
-pub fn paper_target_rotation(q: [f32; 4]) -> DMat3 {
-    let [w, x, y, z] = q;
-    let (w2, x2, y2, z2) = (w * w, x * x, y * y, z * z);
-    let c = |v: f32| f64::from(v);
-    DMat3::from_cols(
-        DVec3::new(
-            c(w2 + x2 - y2 - z2),
-            c(2.0 * w * z + 2.0 * x * y),
-            c(-2.0 * w * y + 2.0 * x * z),
-        ),
-        DVec3::new(
-            c(-2.0 * w * z + 2.0 * x * y),
-            c(w2 - x2 + y2 - z2),
-            c(2.0 * w * x + 2.0 * y * z),
-        ),
-        DVec3::new(
-            c(2.0 * w * y + 2.0 * x * z),
-            c(-2.0 * w * x + 2.0 * y * z),
-            c(w2 - x2 - y2 + z2),
-        ),
-    )
-}
-
-fn f32x3(v: DVec3) -> [f32; 3] {
-    [v.x as f32, v.y as f32, v.z as f32]
-}
-
-fn f64x3(v: [f32; 3]) -> DVec3 {
-    DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2]))
-}
-
-/// `|a − b|` in float32, summed in numpy's order.
-fn distance_f32(a: &[f32], b: &[f32]) -> f32 {
-    let d: [f32; 3] = core::array::from_fn(|i| a[i] - b[i]);
-    (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
-}
-
-/// The reach environment.
+/// The reach environment: an [`Arm`] and a [`ReachTask`], composed as the paper's code steps.
 #[derive(Debug, Clone)]
 pub struct ReachEnv {
     package: RobotPackage,
     spec: EnvSpec,
-    model: CollisionModel,
     config: ReachConfig,
-    max_steps: u32,
-    factor: f32,
-    threshold: f32,
-    target_rotation: DMat3,
-    /// `(s[N−1] − s[N−2]) / dt` of the profile for a unit move.
-    velocity_gain: f64,
-    target_low: [f32; 3],
-    target_high: [f32; 3],
-    obstacle: Option<Obstacle>,
-    /// The target generator: xoshiro256++ (portable, reproducible on every target).
-    rng: Xoshiro256PlusPlus,
-    q: Vec<f64>,
-    p: [f32; 3],
-    v: [f32; 3],
-    target: [f32; 3],
-    steps: u32,
-    done: bool,
-    frames: Vec<DAffine3>,
-    placement: Placement,
+    arm: Arm,
+    task: ReachTask,
 }
 
 impl ReachEnv {
@@ -222,22 +27,18 @@ impl ReachEnv {
     /// The spec lacks the environment, the colliders are unsupported, or a setting is unusable.
     pub fn new(package: RobotPackage, config: ReachConfig) -> Result<Self, EnvError> {
         let spec = package.spec.env(config.env)?.clone();
-        let model = CollisionModel::from_package(&package)?;
         if !(config.action_step_factor.is_finite() && config.action_step_factor > 0.0) {
             return Err(EnvError::InvalidConfig {
                 field: "action_step_factor",
                 reason: "must be finite and positive",
             });
         }
-        let timing = config.timing;
-        if !(timing.duration.is_finite() && timing.duration > 0.0 && timing.rate_hz.is_finite())
-            || timing.samples() < 2
-        {
-            return Err(EnvError::InvalidConfig {
-                field: "timing",
-                reason: "needs a positive duration and at least two samples",
-            });
-        }
+        let arm = Arm::new(
+            package.robot.clone(),
+            &package.spec.self_pairs,
+            &config,
+            &spec.home,
+        )?;
         let max_steps = config.max_episode_steps.unwrap_or(spec.max_episode_steps);
         if max_steps == 0 {
             return Err(EnvError::InvalidConfig {
@@ -245,39 +46,14 @@ impl ReachEnv {
                 reason: "must be at least 1",
             });
         }
-        let home_pose = package.robot.ee_pose(&spec.home)?;
-        let q0 = rotation::quat_from_matrix(&home_pose.matrix3).map(|v| v as f32);
-        let n = timing.samples();
-        let (t_last, t_prev) = (timing.time(n - 1), timing.time(n - 2));
-        let velocity_gain = (config.profile.position(0.0, 1.0, t_last, timing.duration)
-            - config.profile.position(0.0, 1.0, t_prev, timing.duration))
-            / timing.dt();
-        let dof = package.robot.dof();
-        let mut env = Self {
-            factor: config.action_step_factor,
-            threshold: spec.distance_threshold as f32,
-            target_rotation: paper_target_rotation(q0),
-            velocity_gain,
-            target_low: f32x3(spec.target_box.min),
-            target_high: f32x3(spec.target_box.max),
-            obstacle: spec.obstacle,
-            rng: Xoshiro256PlusPlus::seed_from_u64(0),
-            q: spec.home.clone(),
-            p: f32x3(home_pose.translation),
-            v: [0.0; 3],
-            target: f32x3(spec.target_box.centre()),
-            steps: 0,
-            done: false,
-            frames: vec![DAffine3::IDENTITY; dof],
-            placement: Placement::default(),
-            max_steps,
+        let task = ReachTask::new(&spec, config.action_step_factor, max_steps);
+        Ok(Self {
             package,
             spec,
-            model,
             config,
-        };
-        env.reset_to_home()?;
-        Ok(env)
+            arm,
+            task,
+        })
     }
 
     /// A reach environment for one of the six built-in robots.
@@ -286,6 +62,15 @@ impl ReachEnv {
     /// An unknown id, else as [`ReachEnv::new`].
     pub fn builtin(id: &str, config: ReachConfig) -> Result<Self, EnvError> {
         Self::new(robots::builtin(id)?, config)
+    }
+
+    /// The description that rebuilds this environment ([`EnvDescriptor::build`]).
+    pub fn descriptor(&self) -> EnvDescriptor {
+        EnvDescriptor {
+            robot: self.package.spec.id.clone(),
+            env: self.config.env,
+            options: EnvOptions::from_config(&self.config),
+        }
     }
 
     /// The robot.
@@ -304,60 +89,66 @@ impl ReachEnv {
     pub fn config(&self) -> &ReachConfig {
         &self.config
     }
+    /// The arm part: joints, IK command, the last move's trajectory, collision checks.
+    pub fn arm(&self) -> &Arm {
+        &self.arm
+    }
+    /// The task part: target, obstacle, reward, episode.
+    pub fn task(&self) -> &ReachTask {
+        &self.task
+    }
     /// The collision model.
-    pub fn collision_model(&self) -> &CollisionModel {
-        &self.model
+    pub fn collision_model(&self) -> &collision::CollisionModel {
+        self.arm.collision_model()
     }
     /// The step limit in use.
     pub fn max_episode_steps(&self) -> u32 {
-        self.max_steps
+        self.task.max_episode_steps()
     }
     /// The obstacle as it is now.
     pub fn obstacle(&self) -> Option<&Obstacle> {
-        self.obstacle.as_ref()
+        self.task.obstacle()
     }
     /// Current joint values.
     pub fn joints(&self) -> &[f64] {
-        &self.q
+        self.arm.joints()
     }
     /// Current tool position (float32).
     pub fn achieved(&self) -> [f32; 3] {
-        self.p
+        self.arm.achieved()
     }
     /// Current target.
     pub fn desired(&self) -> [f32; 3] {
-        self.target
+        self.task.target()
     }
     /// Steps taken in this episode.
     pub fn elapsed_steps(&self) -> u32 {
-        self.steps
+        self.task.elapsed_steps()
     }
     /// Whether the episode has ended.
     pub fn is_done(&self) -> bool {
-        self.done
+        self.task.is_done()
+    }
+    /// The joint motion of the last step, if it moved (see [`Arm::last_move`]).
+    pub fn last_move(&self) -> Option<&Move> {
+        self.arm.last_move()
     }
 
     /// The observation now.
     pub fn observation(&self) -> GoalObs {
-        GoalObs {
-            observation: vec![
-                self.p[0], self.p[1], self.p[2], self.v[0], self.v[1], self.v[2],
-            ],
-            achieved_goal: self.p.to_vec(),
-            desired_goal: self.target.to_vec(),
-        }
+        self.task.observe(self.arm.achieved(), self.arm.velocity())
     }
 
     /// A snapshot of everything that evolves during an episode.
     pub fn state(&self) -> EnvState {
         EnvState {
-            joints: self.q.clone(),
-            achieved: self.p,
-            velocity: self.v,
-            desired: self.target,
-            obstacle_centre: self.obstacle.map(|o| o.centre.to_array()),
-            elapsed_steps: self.steps,
-            done: self.done,
+            joints: self.arm.joints().to_vec(),
+            achieved: self.arm.achieved(),
+            velocity: self.arm.velocity(),
+            desired: self.task.target(),
+            obstacle_centre: self.task.obstacle().map(|o| o.centre.to_array()),
+            elapsed_steps: self.task.elapsed_steps(),
+            done: self.task.is_done(),
         }
     }
 
@@ -383,11 +174,10 @@ impl ReachEnv {
                 reason: "non-finite position, velocity or target".into(),
             });
         }
-        let obstacle = match (self.obstacle, state.obstacle_centre) {
-            (Some(o), Some(c)) => Some(Obstacle {
-                centre: DVec3::from_array(c),
-                ..o
-            }),
+        let obstacle = match (self.task.obstacle(), state.obstacle_centre) {
+            (Some(o), Some(c)) if c.iter().all(|v| v.is_finite()) => {
+                Some(o.at(DVec3::from_array(c)))
+            }
             (None, None) => None,
             _ => {
                 return Err(EnvError::InvalidState {
@@ -395,13 +185,10 @@ impl ReachEnv {
                 });
             }
         };
-        self.q.clone_from(&state.joints);
-        self.p = state.achieved;
-        self.v = state.velocity;
-        self.target = state.desired;
-        self.obstacle = obstacle;
-        self.steps = state.elapsed_steps;
-        self.done = state.done;
+        self.arm
+            .restore(&state.joints, state.achieved, state.velocity);
+        self.task
+            .restore(state.desired, obstacle, state.elapsed_steps, state.done);
         Ok(())
     }
 
@@ -412,44 +199,28 @@ impl ReachEnv {
     /// [`EnvError::OutsideAllowedRegion`] outside the search box or non-finite; the target is then
     /// unchanged.
     pub fn set_target(&mut self, target: [f32; 3]) -> Result<(), EnvError> {
-        let p = f64x3(target);
-        if !p.is_finite() || !self.spec.search_box.contains(p) {
-            return Err(EnvError::OutsideAllowedRegion {
-                what: "target",
-                point: p.to_array(),
-            });
-        }
-        self.target = target;
-        Ok(())
+        self.task.set_target(target)
     }
 
-    /// Moves the obstacle (E2). Its centre must lie inside the search box.
+    /// Moves the obstacle (E2). Its centre must lie inside the search box; it stays there in
+    /// later episodes.
     ///
     /// # Errors
     /// [`EnvError::NoObstacle`] in E1, [`EnvError::OutsideAllowedRegion`] outside the box.
     pub fn set_obstacle_centre(&mut self, centre: [f64; 3]) -> Result<(), EnvError> {
-        let Some(obstacle) = self.obstacle.as_mut() else {
-            return Err(EnvError::NoObstacle);
-        };
-        let c = DVec3::from_array(centre);
-        if !c.is_finite() || !self.spec.search_box.contains(c) {
-            return Err(EnvError::OutsideAllowedRegion {
-                what: "obstacle",
-                point: centre,
-            });
-        }
-        obstacle.centre = c;
-        Ok(())
+        self.task.set_obstacle_centre(centre)
     }
 
-    fn reset_to_home(&mut self) -> Result<(), EnvError> {
-        self.q.clone_from(&self.spec.home);
-        let ee = self.robot().ee_pose(&self.q)?;
-        self.p = f32x3(ee.translation);
-        self.v = [0.0; 3];
-        self.steps = 0;
-        self.done = false;
-        Ok(())
+    fn info_after_reset(&self) -> ReachInfo {
+        let d = crate::task::distance_f32(&self.arm.achieved(), &self.task.target());
+        ReachInfo {
+            is_success: d < self.task.threshold(),
+            cause: None,
+            position_error: d,
+            command: None,
+            inside_search_box: true,
+            ik: None,
+        }
     }
 
     /// Starts an episode at the home joints with a target drawn uniformly from the target box.
@@ -458,47 +229,22 @@ impl ReachEnv {
     /// # Errors
     /// Only on a defect of the robot model.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<(GoalObs, ReachInfo), EnvError> {
-        if let Some(seed) = seed {
-            self.rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-        }
-        self.reset_to_home()?;
-        self.target = core::array::from_fn(|i| {
-            let (lo, hi) = (
-                f64::from(self.target_low[i]),
-                f64::from(self.target_high[i]),
-            );
-            (lo + (hi - lo) * self.rng.random::<f64>()) as f32
-        });
-        let d = distance_f32(&self.p, &self.target);
-        Ok((
-            self.observation(),
-            ReachInfo {
-                is_success: d < self.threshold,
-                cause: None,
-                position_error: d,
-                command: None,
-                inside_search_box: true,
-                ik: None,
-            },
-        ))
+        self.arm.go_to(&self.spec.home)?;
+        self.task.reset(seed);
+        Ok((self.observation(), self.info_after_reset()))
     }
 
-    /// The paper's reward (float32): E1 `−|a − d|`, E2 `−(|a − d| + τ / (1 + |a − p_O|))` with τ
-    /// the distance threshold (0.01) and `p_O` the obstacle centre.
-    pub fn reward(&self, achieved: &[f32], desired: &[f32]) -> f32 {
-        let d = distance_f32(achieved, desired);
-        match &self.obstacle {
-            None => -d,
-            Some(o) => {
-                let centre = f32x3(o.centre);
-                let penalty = 1.0 / (1.0 + distance_f32(achieved, &centre));
-                -(d + penalty * self.threshold)
-            }
-        }
+    /// The paper's reward (float32) with the episode's obstacle (see [`crate::reach_reward`]).
+    ///
+    /// # Errors
+    /// [`EnvError::GoalLength`] for a goal that is not 3 values.
+    pub fn reward(&self, achieved: &[f32], desired: &[f32]) -> Result<f32, EnvError> {
+        self.task.reward(achieved, desired)
     }
 
     /// Solves and checks one command from joints `q` (what a step does when `p_cmd` lies inside
-    /// the search box), without changing the episode. Returns the IK result and its verdict.
+    /// the search box) against the episode's obstacle, without changing the episode. Returns the
+    /// IK result and its verdict.
     ///
     /// # Errors
     /// `q` unusable for the robot.
@@ -506,81 +252,9 @@ impl ReachEnv {
         &mut self,
         q: &[f64],
         command: [f32; 3],
-    ) -> Result<(Vec<f64>, IkVerdict), EnvError> {
-        let (solution, verdict) = self.solve_command(q, command)?;
-        Ok((solution.theta, verdict))
-    }
-
-    /// [`ReachEnv::evaluate_command`], keeping the solver's result (its tool pose) and leaving
-    /// the joint frames at the result in `self.frames`.
-    fn solve_command(
-        &mut self,
-        q: &[f64],
-        command: [f32; 3],
-    ) -> Result<(ik::IkSolution, IkVerdict), EnvError> {
-        let target = DAffine3 {
-            matrix3: self.target_rotation,
-            translation: f64x3(command),
-        };
-        let solution = ik::solve_with_frames(
-            &self.package.robot,
-            &target,
-            q,
-            &self.config.ik,
-            &mut self.frames,
-        )?;
-        self.model.place_frames(
-            &self.package.robot.base(),
-            &self.frames,
-            &mut self.placement,
-        );
-        let self_collision = self.model.self_collision(&self.placement)?;
-        let passed = solution.converged && !solution.near_singular && !self_collision;
-        let obstacle_collision = match (&self.obstacle, passed) {
-            (Some(o), true) => self.model.obstacle_collision(&self.placement, &o.aabb())?,
-            _ => false,
-        };
-        let verdict = IkVerdict {
-            converged: solution.converged,
-            near_singular: solution.near_singular,
-            self_collision,
-            obstacle_collision,
-            swept_collision: None,
-            accepted: passed && !obstacle_collision,
-            iterations: solution.iterations,
-        };
-        Ok((solution, verdict))
-    }
-
-    /// The first collision along the joint trajectory from `from` to `to`, if any.
-    fn swept_collision(&mut self, from: &[f64], to: &[f64]) -> Result<Option<Cause>, EnvError> {
-        let timing = self.config.timing;
-        let mut q = [0.0; MAX_DOF];
-        let n = from.len();
-        for i in 1..timing.samples() {
-            let t = timing.time(i);
-            for j in 0..n {
-                q[j] = self
-                    .config
-                    .profile
-                    .position(from[j], to[j], t, timing.duration);
-            }
-            self.package.robot.frames_into(&q[..n], &mut self.frames)?;
-            self.model.place_frames(
-                &self.package.robot.base(),
-                &self.frames,
-                &mut self.placement,
-            );
-            if self.model.self_collision(&self.placement)? {
-                return Ok(Some(Cause::SelfCollision));
-            }
-            if let Some(o) = &self.obstacle
-                && self.model.obstacle_collision(&self.placement, &o.aabb())?
-            {
-                return Ok(Some(Cause::ObstacleCollision));
-            }
-        }
-        Ok(None)
+    ) -> Result<(Vec<f64>, CommandVerdict), EnvError> {
+        let boxes = self.task.obstacle_boxes();
+        self.arm.evaluate_command(q, command, boxes.as_slice())
     }
 
     /// Applies an action (see the crate docs for the exact semantics).
@@ -589,78 +263,41 @@ impl ReachEnv {
     /// [`EnvError::InvalidAction`] (wrong length, NaN or infinity) and [`EnvError::NeedsReset`]
     /// leave the state untouched.
     pub fn step(&mut self, action: &[f32]) -> Result<Step<ReachInfo>, EnvError> {
-        if self.done {
+        if self.task.is_done() {
             return Err(EnvError::NeedsReset);
         }
-        if action.len() != 3 {
+        let Ok(action) = <&[f32; 3]>::try_from(action) else {
             return Err(EnvError::InvalidAction {
                 reason: format!("expected 3 values, got {}", action.len()),
             });
-        }
+        };
         if let Some(v) = action.iter().find(|v| !v.is_finite()) {
             return Err(EnvError::InvalidAction {
                 reason: format!("{v} is not finite"),
             });
         }
-        let a: [f32; 3] = core::array::from_fn(|i| action[i].clamp(-1.0, 1.0));
-        let command: [f32; 3] = core::array::from_fn(|i| self.p[i] + a[i] * self.factor);
-        let inside = self.spec.search_box.contains(f64x3(command));
-
-        let mut verdict = None;
-        let mut cause = if inside {
-            let before = self.q.clone();
-            let (solution, mut v) = self.solve_command(&before, command)?;
-            if v.accepted && self.config.swept_collision_check {
-                v.swept_collision = self.swept_collision(&before, &solution.theta)?;
-                v.accepted = v.swept_collision.is_none();
-                // The swept check used the frame buffer; restore the result's frames.
-                self.package
-                    .robot
-                    .frames_into(&solution.theta, &mut self.frames)?;
-            }
-            verdict = Some(v);
-            if v.accepted || !self.config.keep_state_on_rejection {
-                // The paper's code drives to the IK result even when it refused it. The solver
-                // left the result's joint frames in `self.frames`.
-                let jacobian = self
-                    .package
-                    .robot
-                    .jacobian_from_frames(&self.frames, &solution.ee)?;
-                let mut qd = [0.0; MAX_DOF];
-                for ((d, t), b) in qd.iter_mut().zip(&solution.theta).zip(&before) {
-                    *d = self.velocity_gain * (t - b);
-                }
-                self.v = f32x3(jacobian.linear_velocity(&qd[..before.len()]));
-                self.p = f32x3(solution.ee.translation);
-                self.q = solution.theta;
-            } else {
-                self.v = [0.0; 3];
-            }
-            v.cause()
+        let command = self.task.command_for(self.arm.achieved(), action);
+        let inside = self.task.allows(command);
+        let (verdict, failure) = if inside {
+            let boxes = self.task.obstacle_boxes();
+            let v = self.arm.command(command, boxes.as_slice())?;
+            (Some(v), v.cause())
         } else {
-            // No motion; the simulator is not stepped, so its reported velocity stays.
-            Some(Cause::OutOfSearchBox)
+            self.arm.stay();
+            (None, Some(Cause::OutOfSearchBox))
         };
-
-        self.steps += 1;
-        let d = distance_f32(&self.p, &self.target);
-        let terminated = d < self.threshold;
-        let mut truncated = cause.is_some();
-        if self.steps >= self.max_steps {
-            truncated = true;
-            cause = cause.or(Some(Cause::TimeLimit));
-        }
-        self.done = terminated || truncated;
-        let reward = self.reward(&self.p, &self.target);
+        let p = self.arm.achieved();
+        let end = self.task.end_step(p, failure);
+        let reward = self.task.reward(&p, &self.task.target())?;
         Ok(Step {
             obs: self.observation(),
             reward,
-            terminated,
-            truncated,
+            terminated: end.terminated,
+            truncated: end.truncated,
             info: ReachInfo {
-                is_success: terminated,
-                cause,
-                position_error: d,
+                is_success: end.terminated,
+                cause: end.cause,
+                position_error: end.position_error,
                 command: Some(command),
                 inside_search_box: inside,
                 ik: verdict,
@@ -678,7 +315,7 @@ impl GoalEnv for ReachEnv {
             // Declared as the paper's env declares them; values are not clipped (positions are
             // below 1 m, velocities far below 1 m/s).
             observation: BoxSpace::uniform(6, -1.0, 1.0),
-            goal: BoxSpace::uniform(3, -1.0, 1.0),
+            goal: BoxSpace::uniform(GOAL_DIM, -1.0, 1.0),
         }
     }
 
@@ -691,6 +328,8 @@ impl GoalEnv for ReachEnv {
     }
 
     fn compute_reward(&self, achieved: &[f32], desired: &[f32], _info: Option<&ReachInfo>) -> f32 {
-        self.reward(achieved, desired)
+        // The learner's goals always have the declared length; a wrong one is a defect of the
+        // caller and gives NaN, which the learner's non-finite-loss guard stops on.
+        self.reward(achieved, desired).unwrap_or(f32::NAN)
     }
 }

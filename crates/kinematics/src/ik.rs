@@ -22,8 +22,9 @@ use crate::linalg::{NormalEquations, min_singular_value_at_most};
 use crate::rotation::{self, Quat};
 use crate::{KinematicsError, MAX_DOF, Robot};
 
-/// How waypoint orientations are interpolated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// How waypoint orientations are interpolated (serialised as `paper` / `shortest`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum SlerpMode {
     /// The paper's `(q1 q0⁻¹)^t q0` with no hemisphere check. When the start and target
     /// quaternions (as RoLE's Shepperd method signs them) have a negative dot product, the
@@ -32,6 +33,7 @@ pub enum SlerpMode {
     #[default]
     Paper,
     /// Flip the start quaternion into the target's hemisphere first: the short way round.
+    #[serde(rename = "shortest")]
     ShortestPath,
 }
 

@@ -5,8 +5,10 @@
 //! of these profiles, 0.1 s long and sampled at 1 kHz (101 samples, both ends included). Its
 //! published runs used the quintic; its text and its later code the LSPB.
 
-/// A rest-to-rest profile `s(t)` from `s0` to `s1` over `[0, duration]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// A rest-to-rest profile `s(t)` from `s0` to `s1` over `[0, duration]` (serialised as
+/// `lspb` / `quintic`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Profile {
     /// Constant acceleration for the first third, constant velocity `1.5 Δ / t_f`, constant
     /// deceleration for the last third (blend time `t_f / 3`, acceleration `4.5 Δ / t_f²`).

@@ -29,6 +29,8 @@ pub use nets::{
     Critic, CriticConfig, DeterministicActor, GaussianActor, LOG_STD_MAX, LOG_STD_MIN, Mlp,
     MlpConfig, init_linear,
 };
-pub use pretrained::{ActorNet, NetworkConfig, POLICY_FORMAT, Policy, PolicyError, PolicyMeta};
+pub use pretrained::{
+    ActorKind, ActorNet, NetworkConfig, POLICY_FORMAT, Policy, PolicyError, PolicyMeta,
+};
 
 pub use burn;

@@ -65,12 +65,22 @@ pub enum PolicyError {
     NonFiniteAction,
 }
 
+/// Which actor a policy file holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActorKind {
+    /// TD3, DDPG: `tanh(MLP(x))`.
+    Deterministic,
+    /// SAC: `tanh(μ(x))` at inference.
+    Gaussian,
+}
+
 /// The actor's architecture.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NetworkConfig {
-    /// `deterministic` (TD3, DDPG: `tanh(MLP(x))`) or `gaussian` (SAC: `tanh(μ(x))` at inference).
-    pub kind: String,
+    /// `deterministic` or `gaussian`.
+    pub kind: ActorKind,
     /// Network inputs.
     pub input_dim: usize,
     /// Actions.
@@ -119,7 +129,7 @@ impl ActorNet {
     /// A freshly initialised actor of the given architecture (weights from `seed`).
     ///
     /// # Errors
-    /// [`PolicyError::Network`] for an unknown kind or zero sizes.
+    /// [`PolicyError::Network`] for zero sizes.
     pub fn new(config: &NetworkConfig, device: &Device, seed: u64) -> Result<Self, PolicyError> {
         if config.input_dim == 0 || config.action_dim == 0 || config.hidden.contains(&0) {
             return Err(PolicyError::Network {
@@ -127,24 +137,21 @@ impl ActorNet {
             });
         }
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-        match config.kind.as_str() {
-            "deterministic" => Ok(Self::Deterministic(DeterministicActor::new(
+        match config.kind {
+            ActorKind::Deterministic => Ok(Self::Deterministic(DeterministicActor::new(
                 config.input_dim,
                 config.action_dim,
                 &config.hidden,
                 device,
                 &mut rng,
             ))),
-            "gaussian" => Ok(Self::Gaussian(GaussianActor::new(
+            ActorKind::Gaussian => Ok(Self::Gaussian(GaussianActor::new(
                 config.input_dim,
                 config.action_dim,
                 &config.hidden,
                 device,
                 &mut rng,
             ))),
-            other => Err(PolicyError::Network {
-                reason: format!("unknown actor kind `{other}` (deterministic or gaussian)"),
-            }),
         }
     }
 
@@ -309,11 +316,15 @@ mod tests {
     use wasm_bindgen_test::wasm_bindgen_test;
 
     fn meta(kind: &str, hidden: Vec<usize>) -> PolicyMeta {
+        let kind = match kind {
+            "gaussian" => ActorKind::Gaussian,
+            _ => ActorKind::Deterministic,
+        };
         PolicyMeta {
             format: POLICY_FORMAT.into(),
             algo: "td3".into(),
             network: NetworkConfig {
-                kind: kind.into(),
+                kind,
                 input_dim: 12,
                 action_dim: 3,
                 hidden,

@@ -169,7 +169,7 @@ impl Agent {
                 (
                     ActorNet::Deterministic(a.actor_inference.clone()),
                     NetworkConfig {
-                        kind: "deterministic".into(),
+                        kind: policy::ActorKind::Deterministic,
                         input_dim,
                         action_dim,
                         hidden: hidden.to_vec(),
@@ -181,7 +181,7 @@ impl Agent {
                 (
                     ActorNet::Gaussian(a.actor_inference.clone()),
                     NetworkConfig {
-                        kind: "gaussian".into(),
+                        kind: policy::ActorKind::Gaussian,
                         input_dim,
                         action_dim,
                         hidden: hidden.to_vec(),

@@ -17,7 +17,8 @@
 
 mod spec;
 
-pub use spec::{Aabb, EnvId, EnvSpec, Obstacle, ReachSpec, SpecError};
+pub use geometry::{Aabb, Obstacle};
+pub use spec::{EnvId, EnvSpec, ReachSpec, SpecError};
 
 use kinematics::Robot;
 

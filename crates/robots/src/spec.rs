@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::str::FromStr;
 
+use geometry::{Aabb, Obstacle};
 use kinematics::glam::{DAffine3, DMat3, DVec3};
 use kinematics::{Robot, RobotError};
 use serde::Deserialize;
@@ -137,6 +138,19 @@ impl fmt::Display for EnvId {
     }
 }
 
+impl serde::Serialize for EnvId {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.as_str())
+    }
+}
+
+impl<'de> Deserialize<'de> for EnvId {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(deserializer)?;
+        name.parse().map_err(serde::de::Error::custom)
+    }
+}
+
 impl FromStr for EnvId {
     type Err = SpecError;
     fn from_str(s: &str) -> Result<Self, SpecError> {
@@ -147,60 +161,6 @@ impl FromStr for EnvId {
                 field: format!("environment `{s}`"),
                 reason: "expected e1 or e2",
             }),
-        }
-    }
-}
-
-/// An axis-aligned box `[min, max]` (closed: points on the faces are inside).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Aabb {
-    /// Lowest corner.
-    pub min: DVec3,
-    /// Highest corner.
-    pub max: DVec3,
-}
-
-impl Aabb {
-    /// Whether `p` lies in the closed box (the paper's inclusive point test).
-    pub fn contains(&self, p: DVec3) -> bool {
-        p.cmpge(self.min).all() && p.cmple(self.max).all()
-    }
-    /// Whether `other` lies entirely inside.
-    pub fn contains_box(&self, other: &Aabb) -> bool {
-        self.contains(other.min) && self.contains(other.max)
-    }
-    /// Centre.
-    pub fn centre(&self) -> DVec3 {
-        (self.min + self.max) * 0.5
-    }
-    /// Full edge lengths.
-    pub fn size(&self) -> DVec3 {
-        self.max - self.min
-    }
-    /// `p` clamped into the box.
-    pub fn clamp(&self, p: DVec3) -> DVec3 {
-        p.clamp(self.min, self.max)
-    }
-}
-
-/// A static obstacle: a sphere, tested as an axis-aligned box.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Obstacle {
-    /// Centre of the sphere (and of its box).
-    pub centre: DVec3,
-    /// Sphere radius.
-    pub radius: f64,
-    /// Full edge lengths of the box the paper's code tests (2r plus PyBullet's 2 mm margin per
-    /// side, as it measured them).
-    pub aabb_size: DVec3,
-}
-
-impl Obstacle {
-    /// The obstacle's test box.
-    pub fn aabb(&self) -> Aabb {
-        Aabb {
-            min: self.centre - self.aabb_size * 0.5,
-            max: self.centre + self.aabb_size * 0.5,
         }
     }
 }

@@ -1,18 +1,20 @@
-//! Evaluating a trained policy on seeded random targets (the paper's Tables 5–6 recipe).
+//! Evaluating a trained policy from its files (the recipe itself lives in the `eval` crate, which
+//! the page and the tests call too).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use burn::tensor::Device;
 use env::ReachEnv;
 use policy::Policy;
 
-use crate::metrics::{EvalEpisode, PolicyMetrics, policy_metrics};
+pub use eval::evaluate;
+
 use crate::settings::RunSettings;
 
 /// Where the policy files of a directory are: `dir/policy.json` (a `pretrained/` folder) or
 /// `dir/model/policy.json` (a run directory).
-pub fn policy_dir(dir: &Path) -> Option<std::path::PathBuf> {
+pub fn policy_dir(dir: &Path) -> Option<PathBuf> {
     if dir.join("policy.json").is_file() {
         Some(dir.to_path_buf())
     } else if dir.join("model").join("policy.json").is_file() {
@@ -22,54 +24,25 @@ pub fn policy_dir(dir: &Path) -> Option<std::path::PathBuf> {
     }
 }
 
-/// Loads a policy and the environment it was trained in.
+/// Loads a policy and the environment it was trained in (rebuilt from the policy's own
+/// description of it).
 ///
 /// # Errors
 /// Missing or malformed files, weights that do not fit.
 pub fn load(dir: &Path) -> Result<(Policy, ReachEnv, RunSettings)> {
     let pdir = policy_dir(dir)
         .with_context(|| format!("no policy.json in {} or its model/", dir.display()))?;
-    let policy = Policy::load_dir(&pdir, &Device::flex())?;
-    let settings = RunSettings::from_env_json(&policy.meta().env, &policy.meta().algo)?;
-    let env = ReachEnv::builtin(&settings.robot, settings.reach_config()?)?;
+    let json_path = pdir.join("policy.json");
+    let json = std::fs::read_to_string(&json_path)
+        .with_context(|| format!("reading {}", json_path.display()))?;
+    let meta: policy::PolicyMeta =
+        serde_json::from_str(&json).with_context(|| format!("parsing {}", json_path.display()))?;
+    let weights_path = pdir.join(&meta.weights);
+    let weights = std::fs::read(&weights_path)
+        .with_context(|| format!("reading {}", weights_path.display()))?;
+    let (policy, env) = eval::load_policy(&json, &weights, &Device::flex())
+        .with_context(|| format!("loading the policy in {}", pdir.display()))?;
+    let descriptor = eval::descriptor_of(&policy)?;
+    let settings = RunSettings::from_descriptor(&descriptor, &policy.meta().algo);
     Ok((policy, env, settings))
-}
-
-/// Runs `episodes` episodes with targets from seeds `seed, seed + 1, …`, acting
-/// deterministically.
-///
-/// # Errors
-/// An environment or policy failure.
-pub fn evaluate(
-    policy: &Policy,
-    env: &mut ReachEnv,
-    episodes: usize,
-    seed: u64,
-) -> Result<(PolicyMetrics, Vec<EvalEpisode>)> {
-    let mut out = Vec::with_capacity(episodes);
-    for k in 0..episodes {
-        let s = seed + k as u64;
-        let (mut obs, _) = env.reset(Some(s))?;
-        let (mut reward, mut length) = (0.0f64, 0u32);
-        loop {
-            let action = policy.act(&obs)?;
-            let step = env.step(&action)?;
-            reward += f64::from(step.reward);
-            length += 1;
-            let done = step.done();
-            let (success, error) = (step.terminated, f64::from(step.info.position_error));
-            obs = step.obs;
-            if done {
-                out.push(EvalEpisode {
-                    seed: s,
-                    success,
-                    reward,
-                    length,
-                    position_error: error,
-                });
-                break;
-            }
-        }
-    }
-    Ok((policy_metrics(&out), out))
 }

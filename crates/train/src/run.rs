@@ -172,7 +172,7 @@ pub fn write_model(
         network,
         observation_layout: trainer.layout().clone(),
         weights: "actor.bpk".into(),
-        env: record.settings.env_json(),
+        env: record.settings.descriptor()?.to_json(),
         recipe: serde_json::json!({
             "preset": record.settings.preset,
             "seed": record.settings.seed,
@@ -233,6 +233,7 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
     let algo_config = settings.algo_config()?;
     let reach_config = settings.reach_config()?;
     let env = ReachEnv::builtin(&settings.robot, reach_config)?;
+    debug_assert_eq!(env.descriptor(), settings.descriptor()?);
     let record = RunRecord {
         settings: settings.clone(),
         resolved: algo_config.clone(),

@@ -2,43 +2,11 @@
 //! hyperparameter overrides — from flags and/or a TOML file, checked key by key.
 
 use anyhow::{Context, Result, bail};
-use env::ReachConfig;
-use kinematics::SlerpMode;
-use kinematics::trajectory::Profile;
+pub use env::EnvOptions;
+use env::{EnvDescriptor, ReachConfig};
 use rl::{Algo, AlgoConfig};
 use robots::EnvId;
 use serde::{Deserialize, Serialize};
-
-/// Environment options beyond the robot and E1/E2 (see `env::ReachConfig`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct EnvOptions {
-    /// Metres per unit action (the paper's runs: 0.04).
-    pub action_step_factor: f32,
-    /// `lspb` (the paper's text and later code) or `quintic` (its published runs).
-    pub profile: String,
-    /// IK orientation interpolation: `paper` or `shortest`.
-    pub slerp: String,
-    /// Check collisions along each move.
-    pub swept_collision_check: bool,
-    /// A refused move leaves the robot where it was.
-    pub keep_state_on_rejection: bool,
-    /// Episode length (default: the reach spec's, 100).
-    pub max_episode_steps: Option<u32>,
-}
-
-impl Default for EnvOptions {
-    fn default() -> Self {
-        Self {
-            action_step_factor: 0.04,
-            profile: "lspb".into(),
-            slerp: "paper".into(),
-            swept_collision_check: false,
-            keep_state_on_rejection: false,
-            max_episode_steps: None,
-        }
-    }
-}
 
 /// Everything that defines a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -140,31 +108,21 @@ impl RunSettings {
     /// The environment settings.
     ///
     /// # Errors
-    /// An unknown profile or slerp mode, or an impossible value.
+    /// An unknown environment, an impossible value.
     pub fn reach_config(&self) -> Result<ReachConfig> {
-        let o = &self.env_options;
-        let mut config = ReachConfig::paper(self.env_id()?);
-        config.action_step_factor = o.action_step_factor;
-        config.profile = match o.profile.as_str() {
-            "lspb" => Profile::Lspb,
-            "quintic" => Profile::Quintic,
-            other => bail!("env_options.profile = `{other}`: expected lspb or quintic"),
-        };
-        config.ik.slerp = match o.slerp.as_str() {
-            "paper" => SlerpMode::Paper,
-            "shortest" => SlerpMode::ShortestPath,
-            other => bail!("env_options.slerp = `{other}`: expected paper or shortest"),
-        };
-        config.swept_collision_check = o.swept_collision_check;
-        config.keep_state_on_rejection = o.keep_state_on_rejection;
-        config.max_episode_steps = o.max_episode_steps;
-        if !(o.action_step_factor.is_finite() && o.action_step_factor > 0.0) {
-            bail!(
-                "env_options.action_step_factor = {}: must be positive",
-                o.action_step_factor
-            );
-        }
-        Ok(config)
+        Ok(self.env_options.config(self.env_id()?)?)
+    }
+
+    /// The environment as a policy file records it.
+    ///
+    /// # Errors
+    /// An unknown environment.
+    pub fn descriptor(&self) -> Result<EnvDescriptor> {
+        Ok(EnvDescriptor {
+            robot: self.robot.clone(),
+            env: self.env_id()?,
+            options: self.env_options.clone(),
+        })
     }
 
     /// The default run directory name `runs/<robot>__<env>__<algo>__<seed>`.
@@ -178,32 +136,17 @@ impl RunSettings {
         )
     }
 
-    /// The environment section of a policy file: enough to rebuild the environment.
-    pub fn env_json(&self) -> serde_json::Value {
-        serde_json::json!({
-            "robot": self.robot,
-            "env": self.env,
-            "options": self.env_options,
-        })
-    }
-
-    /// Rebuilds robot, env and options from a policy file's environment section.
-    ///
-    /// # Errors
-    /// A malformed section.
-    pub fn from_env_json(value: &serde_json::Value, algo: &str) -> Result<Self> {
-        let robot = value["robot"].as_str().context("env.robot")?;
-        let env = value["env"].as_str().context("env.env")?;
-        let options: EnvOptions =
-            serde_json::from_value(value["options"].clone()).context("env.options")?;
+    /// Robot, environment and options from an environment description, with the algorithm's
+    /// name (`td3`, `td3_her`, …).
+    pub fn from_descriptor(descriptor: &EnvDescriptor, algo: &str) -> Self {
         let (algo, her) = match algo.strip_suffix("_her") {
             Some(a) => (a, true),
             None => (algo, false),
         };
-        Ok(Self {
-            env_options: options,
+        Self {
+            env_options: descriptor.options.clone(),
             her,
-            ..Self::new(robot, env, algo)
-        })
+            ..Self::new(&descriptor.robot, descriptor.env.as_str(), algo)
+        }
     }
 }

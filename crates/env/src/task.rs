@@ -1,0 +1,350 @@
+//! The task: where targets (and obstacles) come from, what is observed, the reward, and when an
+//! episode ends. It knows nothing of joints or IK; the arm reports where the tool is.
+
+use geometry::{Aabb, Obstacle};
+use gym::GoalObs;
+use rand::rngs::Xoshiro256PlusPlus;
+use rand::{RngExt, SeedableRng};
+use robots::EnvSpec;
+
+use crate::arm::{f32x3, f64x3};
+use crate::{Cause, EnvError};
+
+/// Length of the reach task's goals (tool positions).
+pub const GOAL_DIM: usize = 3;
+
+/// Where an episode's obstacle comes from. "Which environment" is data: E1 has no rule, E2 a
+/// fixed obstacle; new rules (a random obstacle per episode) are new variants of this, not new
+/// branches in the step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum ObstacleRule {
+    /// The same obstacle every episode (the paper's E2).
+    Fixed(Obstacle),
+}
+
+impl ObstacleRule {
+    /// The obstacle of a new episode.
+    fn draw(&self, _rng: &mut Xoshiro256PlusPlus) -> Obstacle {
+        match self {
+            ObstacleRule::Fixed(o) => *o,
+        }
+    }
+}
+
+/// `|a − b|` in float32, summed in numpy's order.
+pub(crate) fn distance_f32(a: &[f32], b: &[f32]) -> f32 {
+    let d: [f32; 3] = core::array::from_fn(|i| a[i] - b[i]);
+    (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+}
+
+fn check_goal(which: &'static str, goal: &[f32]) -> Result<(), EnvError> {
+    if goal.len() == GOAL_DIM {
+        Ok(())
+    } else {
+        Err(EnvError::GoalLength {
+            which,
+            expected: GOAL_DIM,
+            got: goal.len(),
+        })
+    }
+}
+
+/// The paper's reward (float32) for achieving `achieved` when `desired` was asked, with the
+/// episode's obstacle: E1 `−|a − d|`, E2 `−(|a − d| + τ / (1 + |a − p_O|))` with τ the distance
+/// threshold and `p_O` the obstacle centre. Pure: a stored transition gets its reward back from
+/// its goals and the obstacle it had.
+///
+/// # Errors
+/// [`EnvError::GoalLength`] for a goal that is not 3 values.
+pub fn reach_reward(
+    achieved: &[f32],
+    desired: &[f32],
+    obstacle: Option<&Obstacle>,
+    threshold: f32,
+) -> Result<f32, EnvError> {
+    check_goal("achieved", achieved)?;
+    check_goal("desired", desired)?;
+    let d = distance_f32(achieved, desired);
+    Ok(match obstacle {
+        None => -d,
+        Some(o) => {
+            let centre = f32x3(o.centre);
+            let penalty = 1.0 / (1.0 + distance_f32(achieved, &centre));
+            -(d + penalty * threshold)
+        }
+    })
+}
+
+/// How a step ended, as the task judges it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepEnd {
+    /// The tool is at the target.
+    pub terminated: bool,
+    /// The episode was cut short (a refused or outside command, the step limit).
+    pub truncated: bool,
+    /// Why it was cut short (a failure takes precedence over the time limit).
+    pub cause: Option<Cause>,
+    /// `|p − p_d|` (float32).
+    pub position_error: f32,
+}
+
+/// The task part of the reach environment.
+#[derive(Debug, Clone)]
+pub struct ReachTask {
+    search_box: Aabb,
+    target_low: [f32; 3],
+    target_high: [f32; 3],
+    threshold: f32,
+    max_steps: u32,
+    factor: f32,
+    obstacle_rule: Option<ObstacleRule>,
+    /// The target generator: xoshiro256++ (portable, reproducible on every target).
+    rng: Xoshiro256PlusPlus,
+    target: [f32; 3],
+    obstacle: Option<Obstacle>,
+    steps: u32,
+    done: bool,
+}
+
+impl ReachTask {
+    /// The task of an environment spec with `factor` metres per unit action and a step limit.
+    pub fn new(spec: &EnvSpec, factor: f32, max_steps: u32) -> Self {
+        let obstacle_rule = spec.obstacle.map(ObstacleRule::Fixed);
+        Self {
+            search_box: spec.search_box,
+            target_low: f32x3(spec.target_box.min),
+            target_high: f32x3(spec.target_box.max),
+            threshold: spec.distance_threshold as f32,
+            max_steps,
+            factor,
+            obstacle: spec.obstacle,
+            obstacle_rule,
+            rng: Xoshiro256PlusPlus::seed_from_u64(0),
+            target: f32x3(spec.target_box.centre()),
+            steps: 0,
+            done: false,
+        }
+    }
+
+    /// Commanded tool positions outside this box end the episode.
+    pub fn search_box(&self) -> &Aabb {
+        &self.search_box
+    }
+    /// The success distance (float32).
+    pub fn threshold(&self) -> f32 {
+        self.threshold
+    }
+    /// The step limit.
+    pub fn max_episode_steps(&self) -> u32 {
+        self.max_steps
+    }
+    /// Where this episode's obstacle comes from.
+    pub fn obstacle_rule(&self) -> Option<&ObstacleRule> {
+        self.obstacle_rule.as_ref()
+    }
+    /// The episode's obstacle.
+    pub fn obstacle(&self) -> Option<&Obstacle> {
+        self.obstacle.as_ref()
+    }
+    /// The episode's obstacle boxes (what the arm checks against).
+    pub fn obstacle_boxes(&self) -> Option<Aabb> {
+        self.obstacle.map(|o| o.aabb())
+    }
+    /// The target.
+    pub fn target(&self) -> [f32; 3] {
+        self.target
+    }
+    /// Steps taken in this episode.
+    pub fn elapsed_steps(&self) -> u32 {
+        self.steps
+    }
+    /// Whether the episode has ended.
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// Starts an episode: the step count at zero, the target drawn uniformly from the target
+    /// box, the obstacle from its rule. `Some(seed)` reseeds the generator first.
+    pub fn reset(&mut self, seed: Option<u64>) {
+        if let Some(seed) = seed {
+            self.rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        }
+        self.steps = 0;
+        self.done = false;
+        self.target = core::array::from_fn(|i| {
+            let (lo, hi) = (
+                f64::from(self.target_low[i]),
+                f64::from(self.target_high[i]),
+            );
+            (lo + (hi - lo) * self.rng.random::<f64>()) as f32
+        });
+        if let Some(rule) = &self.obstacle_rule {
+            self.obstacle = Some(rule.draw(&mut self.rng));
+        }
+    }
+
+    /// The tool position an action commands from `p`: the action clipped to `[-1, 1]` and
+    /// scaled by the step factor, in float32 as the original computes it.
+    pub fn command_for(&self, p: [f32; 3], action: &[f32; 3]) -> [f32; 3] {
+        let a: [f32; 3] = core::array::from_fn(|i| action[i].clamp(-1.0, 1.0));
+        core::array::from_fn(|i| p[i] + a[i] * self.factor)
+    }
+
+    /// Whether a commanded tool position lies in the search box (inclusive).
+    pub fn allows(&self, command: [f32; 3]) -> bool {
+        self.search_box.contains(f64x3(command))
+    }
+
+    /// Counts a step that left the tool at `p`, with `failure` the reason it was refused (if
+    /// it was); ends the episode on success, failure or the step limit.
+    pub fn end_step(&mut self, p: [f32; 3], failure: Option<Cause>) -> StepEnd {
+        self.steps += 1;
+        let d = distance_f32(&p, &self.target);
+        let terminated = d < self.threshold;
+        let mut truncated = failure.is_some();
+        let mut cause = failure;
+        if self.steps >= self.max_steps {
+            truncated = true;
+            cause = cause.or(Some(Cause::TimeLimit));
+        }
+        self.done = terminated || truncated;
+        StepEnd {
+            terminated,
+            truncated,
+            cause,
+            position_error: d,
+        }
+    }
+
+    /// The reward for `achieved` and `desired` with this episode's obstacle.
+    ///
+    /// # Errors
+    /// [`EnvError::GoalLength`].
+    pub fn reward(&self, achieved: &[f32], desired: &[f32]) -> Result<f32, EnvError> {
+        reach_reward(achieved, desired, self.obstacle.as_ref(), self.threshold)
+    }
+
+    /// The observation for a tool at `p` moving at `v`: `observation = [p, v]`,
+    /// `achieved_goal = p`, `desired_goal` = the target.
+    pub fn observe(&self, p: [f32; 3], v: [f32; 3]) -> GoalObs {
+        GoalObs {
+            observation: vec![p[0], p[1], p[2], v[0], v[1], v[2]],
+            achieved_goal: p.to_vec(),
+            desired_goal: self.target.to_vec(),
+        }
+    }
+
+    /// Sets the target (inside the search box).
+    ///
+    /// # Errors
+    /// [`EnvError::OutsideAllowedRegion`]; the target is then unchanged.
+    pub fn set_target(&mut self, target: [f32; 3]) -> Result<(), EnvError> {
+        let p = f64x3(target);
+        if !p.is_finite() || !self.search_box.contains(p) {
+            return Err(EnvError::OutsideAllowedRegion {
+                what: "target",
+                point: p.to_array(),
+            });
+        }
+        self.target = target;
+        Ok(())
+    }
+
+    /// Moves the episode's obstacle (its centre inside the search box). A fixed obstacle stays
+    /// where it was moved in later episodes too.
+    ///
+    /// # Errors
+    /// [`EnvError::NoObstacle`] without one, [`EnvError::OutsideAllowedRegion`] outside the box.
+    pub fn set_obstacle_centre(&mut self, centre: [f64; 3]) -> Result<(), EnvError> {
+        let Some(obstacle) = self.obstacle.as_mut() else {
+            return Err(EnvError::NoObstacle);
+        };
+        let c = kinematics::glam::DVec3::from_array(centre);
+        if !c.is_finite() || !self.search_box.contains(c) {
+            return Err(EnvError::OutsideAllowedRegion {
+                what: "obstacle",
+                point: centre,
+            });
+        }
+        obstacle.centre = c;
+        if let Some(ObstacleRule::Fixed(fixed)) = self.obstacle_rule.as_mut() {
+            fixed.centre = c;
+        }
+        Ok(())
+    }
+
+    /// Restores the episode's counters, target and obstacle (already checked by the caller).
+    pub(crate) fn restore(
+        &mut self,
+        target: [f32; 3],
+        obstacle: Option<Obstacle>,
+        steps: u32,
+        done: bool,
+    ) {
+        self.target = target;
+        if let (Some(ObstacleRule::Fixed(fixed)), Some(o)) = (self.obstacle_rule.as_mut(), obstacle)
+        {
+            *fixed = o;
+        }
+        self.obstacle = obstacle;
+        self.steps = steps;
+        self.done = done;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ReachConfig, ReachEnv};
+    use robots::EnvId;
+    use wasm_bindgen_test::wasm_bindgen_test;
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn rewards_refuse_short_goals_with_a_typed_error() {
+        let env = ReachEnv::builtin("ur3", ReachConfig::paper(EnvId::E2)).unwrap();
+        assert!(matches!(
+            env.reward(&[0.0, 0.0], &[0.0; 3]),
+            Err(EnvError::GoalLength {
+                which: "achieved",
+                expected: 3,
+                got: 2
+            })
+        ));
+        assert!(matches!(
+            reach_reward(&[0.0; 3], &[], None, 0.01),
+            Err(EnvError::GoalLength {
+                which: "desired",
+                ..
+            })
+        ));
+        // The reward is the episode obstacle's: recomputed with another obstacle it differs.
+        let a = [0.3, 0.0, 0.2];
+        let d = [0.3, 0.1, 0.1];
+        let here = env.reward(&a, &d).unwrap();
+        let o = env.obstacle().copied().unwrap();
+        assert_eq!(reach_reward(&a, &d, Some(&o), 0.01).unwrap(), here);
+        let far = o.at(o.centre + kinematics::glam::DVec3::splat(1.0));
+        assert!(reach_reward(&a, &d, Some(&far), 0.01).unwrap() > here);
+        assert_eq!(
+            reach_reward(&a, &d, None, 0.01).unwrap(),
+            -distance_f32(&a, &d)
+        );
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn a_moved_fixed_obstacle_stays_moved_across_episodes() {
+        let mut env = ReachEnv::builtin("ur3", ReachConfig::paper(EnvId::E2)).unwrap();
+        let c = env.spec().search_box.centre().to_array();
+        env.set_obstacle_centre(c).unwrap();
+        env.reset(Some(3)).unwrap();
+        assert_eq!(env.obstacle().unwrap().centre.to_array(), c);
+        assert!(matches!(
+            env.task().obstacle_rule(),
+            Some(ObstacleRule::Fixed(o)) if o.centre.to_array() == c
+        ));
+        let mut e1 = ReachEnv::builtin("ur3", ReachConfig::paper(EnvId::E1)).unwrap();
+        e1.reset(Some(3)).unwrap();
+        assert!(e1.obstacle().is_none() && e1.task().obstacle_rule().is_none());
+    }
+}
