@@ -11,8 +11,8 @@ pub mod metrics;
 mod rollout;
 
 pub use metrics::{
-    EvalEpisode, LogError, LogMetrics, LogRow, PolicyMetrics, log_metrics, parse_log,
-    policy_metrics, threshold,
+    EvalEpisode, Intervals95, LogError, LogMetrics, LogRow, PolicyMetrics, intervals95,
+    log_metrics, parse_log, policy_metrics, threshold,
 };
 pub use rollout::{Outcome, Rollout, RolloutStep, rollout};
 

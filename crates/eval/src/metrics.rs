@@ -198,6 +198,51 @@ pub fn policy_metrics(episodes: &[EvalEpisode]) -> PolicyMetrics {
     }
 }
 
+/// 95 % intervals of the Tables 5–6 metrics: Wilson's score interval for the success rate, and
+/// `mean ± 1.96 s/√n` of the per-episode terms (reward, length and error counted only for
+/// successful episodes, as the metrics count them) for the others.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Intervals95 {
+    /// Success rate.
+    pub success_rate: [f64; 2],
+    /// Mean reward.
+    pub mean_reward: [f64; 2],
+    /// Mean episode length.
+    pub mean_episode_length: [f64; 2],
+    /// Mean absolute position error (m).
+    pub mean_abs_position_error: [f64; 2],
+}
+
+/// The 95 % intervals of [`policy_metrics`] over `episodes`.
+pub fn intervals95(episodes: &[EvalEpisode]) -> Intervals95 {
+    const Z: f64 = 1.959_963_984_540_054;
+    let n = episodes.len().max(1) as f64;
+    let k = episodes.iter().filter(|e| e.success).count() as f64;
+    let p = k / n;
+    let centre = (p + Z * Z / (2.0 * n)) / (1.0 + Z * Z / n);
+    let half = Z / (1.0 + Z * Z / n) * (p * (1.0 - p) / n + Z * Z / (4.0 * n * n)).sqrt();
+    let normal = |f: &dyn Fn(&EvalEpisode) -> f64| {
+        let xs: Vec<f64> = episodes
+            .iter()
+            .map(|e| if e.success { f(e) } else { 0.0 })
+            .collect();
+        let mean = xs.iter().sum::<f64>() / n;
+        let var = if xs.len() > 1 {
+            xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (xs.len() - 1) as f64
+        } else {
+            0.0
+        };
+        let h = Z * (var / n).sqrt();
+        [mean - h, mean + h]
+    };
+    Intervals95 {
+        success_rate: [(centre - half).max(0.0), (centre + half).min(1.0)],
+        mean_reward: normal(&|e| e.reward),
+        mean_episode_length: normal(&|e| f64::from(e.length)),
+        mean_abs_position_error: normal(&|e| e.position_error),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -253,5 +298,28 @@ mod tests {
         assert_eq!(parse_log(ours).unwrap()[0].timesteps, 100);
         assert_eq!(parse_log(paper).unwrap()[0].ep_len_mean, 7.9);
         assert!(parse_log("a,b\n1,2\n").is_err());
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn intervals_hold_the_estimate() {
+        let e = |success, error| EvalEpisode {
+            seed: 0,
+            success,
+            reward: -1.0,
+            length: 5,
+            position_error: error,
+        };
+        let all: Vec<_> = (0..100).map(|i| e(i % 10 != 0, 0.003)).collect();
+        let m = policy_metrics(&all);
+        let ci = intervals95(&all);
+        assert!(ci.success_rate[0] < m.success_rate && m.success_rate < ci.success_rate[1]);
+        // Wilson's interval for 90/100: [0.826, 0.945].
+        assert!((ci.success_rate[0] - 0.8256).abs() < 1e-3, "{ci:?}");
+        assert!((ci.success_rate[1] - 0.9448).abs() < 1e-3, "{ci:?}");
+        let perfect = intervals95(&vec![e(true, 0.002); 100]);
+        assert!(perfect.success_rate[1] == 1.0 && perfect.success_rate[0] > 0.96);
+        for v in perfect.mean_abs_position_error {
+            assert!((v - 0.002).abs() < 1e-15, "{perfect:?}");
+        }
     }
 }

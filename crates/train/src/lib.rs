@@ -8,6 +8,8 @@ pub mod paper;
 pub mod plot;
 pub mod run;
 pub mod settings;
+pub mod sweep;
+pub mod tables;
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -85,11 +87,11 @@ pub fn export(
     let record: RunRecord =
         toml::from_str(&fs::read_to_string(run_dir.join("run.toml")).context("reading run.toml")?)?;
     let (policy, mut env, settings) = evaluate::load(run_dir)?;
-    let (figures, _) = evaluate::evaluate(&policy, &mut env, episodes, seed)?;
+    let (figures, runs) = evaluate::evaluate(&policy, &mut env, episodes, seed)?;
     // The paper's 100 targets leave the position error a standard error of about 0.25 mm; ten
     // times as many, on other seeds, show how much of a difference to the paper is sampling.
     let (wide_episodes, wide_seed) = (10 * episodes, WIDE_EVAL_FIRST_SEED);
-    let (wide, _) = evaluate::evaluate(&policy, &mut env, wide_episodes, wide_seed)?;
+    let (wide, wide_runs) = evaluate::evaluate(&policy, &mut env, wide_episodes, wide_seed)?;
     let rows = metrics::read_log(&run_dir.join("progress.csv"))?;
     let log = metrics::log_metrics(&rows, metrics::threshold(&settings.env));
     fs::create_dir_all(out)?;
@@ -100,6 +102,7 @@ pub fn export(
             "episodes": episodes,
             "first_seed": seed,
             "metrics": figures,
+            "interval95": eval::intervals95(&runs),
             "recipe": "paper Tables 5-6: success rate; reward, length and position error summed over successful episodes / episodes",
             "paper": paper::tables_5_6(&settings.env, &algo, &settings.robot),
         },
@@ -107,6 +110,7 @@ pub fn export(
             "episodes": wide_episodes,
             "first_seed": wide_seed,
             "metrics": wide,
+            "interval95": eval::intervals95(&wide_runs),
         },
         "training_log": {
             "metrics": log,

@@ -8,6 +8,8 @@
 //! cargo run -p train --release -- export <run dir> [--out pretrained/<robot>/<env>/<algo>]
 //! cargo run -p train --release -- plot <run dir> [--out curve.svg]
 //! cargo run -p train --release -- bench [--quick]
+//! cargo run -p train --release -- sweep pretrained/zoo.toml [--jobs N | --index I | --slurm | --status]
+//! cargo run -p train --release -- tables [--out docs/paper-tables.md]
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -17,6 +19,7 @@ use clap::{Args, Parser, Subcommand};
 use train::metrics;
 use train::run::{TrainOptions, default_dir, train};
 use train::settings::RunSettings;
+use train::sweep::{self, Manifest, SweepDirs};
 
 #[derive(Parser)]
 #[command(
@@ -123,6 +126,48 @@ enum Command {
         #[arg(long)]
         quick: bool,
     },
+    /// Train and export the runs of a manifest (pretrained/zoo.toml): locally N at a time, one
+    /// entry (`--index`, for schedulers), or as a Slurm job array (`--slurm`).
+    Sweep {
+        /// The manifest.
+        manifest: PathBuf,
+        /// Runs at a time (local mode).
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Run entry I only (idempotent: a finished entry is a no-op).
+        #[arg(long)]
+        index: Option<usize>,
+        /// Write a Slurm job-array script (`<runs dir>/sweep.sbatch`) instead of running.
+        #[arg(long)]
+        slurm: bool,
+        /// Array tasks at a time (`#SBATCH --array=0-N%M`).
+        #[arg(long, default_value_t = 4)]
+        max_parallel: usize,
+        /// Print where every entry stands and write the aggregate.
+        #[arg(long)]
+        status: bool,
+        /// Run directories (default runs/zoo).
+        #[arg(long)]
+        runs_dir: Option<PathBuf>,
+        /// Policy folders (default pretrained).
+        #[arg(long)]
+        pretrained_dir: Option<PathBuf>,
+        /// No progress bars.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// The paper's Tables 1-6, ours beside the paper's, from the policy folders.
+    Tables {
+        /// Policy folders (default pretrained).
+        #[arg(long)]
+        pretrained_dir: Option<PathBuf>,
+        /// Output (default docs/paper-tables.md).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the check of the recipe on the paper's own curves and fail if a row disagrees.
+        #[arg(long)]
+        check_paper_curves: bool,
+    },
     /// Success-rate curve of a run as SVG (the paper's curve overlaid when available).
     Plot {
         /// The run directory.
@@ -194,6 +239,77 @@ fn settings_from(args: &TrainArgs) -> Result<RunSettings> {
     s.algo_config()?;
     s.reach_config()?;
     Ok(s)
+}
+
+fn absolute(p: PathBuf) -> Result<PathBuf> {
+    if p.is_absolute() {
+        Ok(p)
+    } else {
+        Ok(std::env::current_dir()?.join(p))
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    manifest_path: &Path,
+    jobs: usize,
+    index: Option<usize>,
+    slurm: bool,
+    max_parallel: usize,
+    status: bool,
+    dirs: SweepDirs,
+    quiet: bool,
+) -> Result<()> {
+    let manifest_path = absolute(manifest_path.to_path_buf())?;
+    let manifest = Manifest::read(&manifest_path)?;
+    if status {
+        for r in sweep::report(&manifest, &dirs) {
+            println!(
+                "{:3} {:48} {:8} {:>7} steps {:>8} s {:>6} steps/s",
+                r.index,
+                r.run,
+                format!("{:?}", r.status).to_lowercase(),
+                r.timesteps.map_or("-".into(), |t| t.to_string()),
+                r.wall_time_s.map_or("-".into(), |w| format!("{w:.0}")),
+                r.steps_per_second.map_or("-".into(), |v| format!("{v:.1}")),
+            );
+        }
+        let path = sweep::write_aggregate(&manifest, &dirs)?;
+        println!("aggregate: {}", path.display());
+        return Ok(());
+    }
+    if slurm {
+        if dirs
+            .runs
+            .display()
+            .to_string()
+            .contains(char::is_whitespace)
+        {
+            bail!("the runs directory must not contain whitespace for #SBATCH --output");
+        }
+        std::fs::create_dir_all(&dirs.runs)?;
+        let exe = std::env::current_exe()?;
+        let script = sweep::slurm_script(&exe, &manifest_path, &manifest, &dirs, max_parallel);
+        let path = dirs.runs.join("sweep.sbatch");
+        train::run::write_atomic(&path, script.as_bytes())?;
+        println!(
+            "wrote {}; submit it with: sbatch {}",
+            path.display(),
+            path.display()
+        );
+        return Ok(());
+    }
+    if let Some(i) = index {
+        return sweep::run_index(&manifest, i, &dirs, quiet);
+    }
+    let failed = sweep::run_local(&manifest_path, &manifest, &dirs, jobs)?;
+    if !failed.is_empty() {
+        bail!(
+            "runs {failed:?} failed: see their logs in {}",
+            dirs.runs.display()
+        );
+    }
+    Ok(())
 }
 
 fn main() -> Result<()> {
@@ -302,6 +418,80 @@ fn main() -> Result<()> {
             );
         }
         Some(Command::Bench { quick }) => train::bench::run(quick)?,
+        Some(Command::Sweep {
+            manifest,
+            jobs,
+            index,
+            slurm,
+            max_parallel,
+            status,
+            runs_dir,
+            pretrained_dir,
+            quiet,
+        }) => sweep(
+            &manifest,
+            jobs,
+            index,
+            slurm,
+            max_parallel,
+            status,
+            SweepDirs {
+                runs: absolute(runs_dir.unwrap_or_else(|| repo_root().join("runs/zoo")))?,
+                pretrained: absolute(
+                    pretrained_dir.unwrap_or_else(|| repo_root().join("pretrained")),
+                )?,
+            },
+            quiet,
+        )?,
+        Some(Command::Tables {
+            pretrained_dir,
+            out,
+            check_paper_curves,
+        }) => {
+            let pretrained = pretrained_dir.unwrap_or_else(|| repo_root().join("pretrained"));
+            let reference = train::reference_dir().map(|d| d.join("seed_curves"));
+            if check_paper_curves {
+                let dir = reference
+                    .as_ref()
+                    .context("no reference folder with seed_curves/")?;
+                let checks = train::tables::check_paper_curves(dir)?;
+                let bad: Vec<_> = checks.iter().filter(|c| !c.agrees).collect();
+                for c in &checks {
+                    println!(
+                        "{:32} {}",
+                        c.key,
+                        if c.exact {
+                            "exact"
+                        } else if c.agrees {
+                            "within one digit"
+                        } else {
+                            "DISAGREES"
+                        }
+                    );
+                }
+                if !bad.is_empty() {
+                    bail!(
+                        "{} of {} rows disagree with the paper",
+                        bad.len(),
+                        checks.len()
+                    );
+                }
+            }
+            let (md, summary) = train::tables::render(&pretrained, reference.as_deref())?;
+            let out = out.unwrap_or_else(|| repo_root().join("docs/paper-tables.md"));
+            train::run::write_atomic(&out, md.as_bytes())?;
+            println!(
+                "wrote {} ({} of {} rows with a policy; short of the paper: {})",
+                out.display(),
+                summary.rows_filled,
+                summary.rows,
+                if summary.short.is_empty() {
+                    "none".into()
+                } else {
+                    summary.short.join("; ")
+                }
+            );
+        }
         Some(Command::Plot { run_dir, out }) => {
             let svg = train::plot_run(&run_dir)?;
             let out = out.unwrap_or_else(|| run_dir.join("success_rate.svg"));

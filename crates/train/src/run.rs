@@ -97,7 +97,9 @@ pub fn git_commit() -> String {
 /// # Errors
 /// I/O failures.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
+    // A name of this process's own, so that two processes writing the same file (array tasks
+    // refreshing an aggregate) never share the temporary.
+    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
     {
         let mut f =
             fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;

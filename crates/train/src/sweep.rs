@@ -1,0 +1,707 @@
+//! `train sweep`: the runs of a manifest (`pretrained/zoo.toml`), trained and exported.
+//!
+//! - `train sweep M --jobs N` runs the entries that are not finished, N at a time, each in a
+//!   child process of its own (one thread each: burn's flex backend runs single-threaded here);
+//! - `train sweep M --index I` runs entry I and nothing else: the contract a scheduler drives
+//!   (Slurm arrays, Kubernetes Indexed Jobs, Ray). A finished entry is a no-op; an interrupted
+//!   one resumes from its last checkpoint, so a stop loses at most a checkpoint interval;
+//! - `train sweep M --slurm` writes a Slurm job-array script whose task `i` runs `--index i`.
+//!
+//! Entry `i` trains `runs/zoo/<robot>__<env>__<folder>__<seed>/` and exports it: a shipped
+//! entry to `pretrained/<robot>/<env>/<folder>/` (the whole policy folder), a `spread` entry
+//! (a second seed of a row, for the seed-to-seed spread) to
+//! `pretrained/<robot>/<env>/<folder>/seeds/<seed>.json` (its figures only). `<folder>` is the
+//! algorithm's name (`td3`, `td3_her`) with `-<variant>` for a recipe of our own.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+
+use crate::metrics;
+use crate::run::{TrainOptions, write_atomic};
+use crate::settings::{EnvOptions, RunSettings};
+
+/// What an entry's result is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    /// Exported as a policy folder.
+    #[default]
+    Ship,
+    /// Another seed of a shipped row: only its figures are kept.
+    Spread,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Defaults {
+    preset: Option<String>,
+    seed: Option<u64>,
+    steps: Option<u64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEntry {
+    robot: String,
+    env: String,
+    algo: String,
+    #[serde(default)]
+    her: bool,
+    preset: Option<String>,
+    seed: Option<u64>,
+    steps: Option<u64>,
+    /// A recipe of our own: the folder becomes `<algo>-<variant>`.
+    variant: Option<String>,
+    #[serde(default)]
+    role: Role,
+    /// Why the entry exists (printed in the tables).
+    note: Option<String>,
+    #[serde(default)]
+    env_options: Option<EnvOptions>,
+    #[serde(default)]
+    overrides: toml::Table,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawManifest {
+    #[serde(default)]
+    defaults: Defaults,
+    run: Vec<RawEntry>,
+}
+
+/// One run of a manifest, resolved.
+#[derive(Debug, Clone)]
+pub struct Entry {
+    /// Position in the manifest.
+    pub index: usize,
+    /// The run's settings (step budget included).
+    pub settings: RunSettings,
+    /// Steps to train.
+    pub steps: u64,
+    /// The export folder's last component (`td3`, `td3_her`, `td3-tuned`).
+    pub folder: String,
+    /// Ship or spread.
+    pub role: Role,
+    /// The variant name, if a recipe of our own.
+    pub variant: Option<String>,
+    /// Why the entry exists.
+    pub note: Option<String>,
+}
+
+impl Entry {
+    /// `<robot>__<env>__<folder>__<seed>`.
+    pub fn run_name(&self) -> String {
+        format!(
+            "{}__{}__{}__{}",
+            self.settings.robot, self.settings.env, self.folder, self.settings.seed
+        )
+    }
+    /// `pretrained/<robot>/<env>/<folder>` under `pretrained`.
+    pub fn policy_dir(&self, pretrained: &Path) -> PathBuf {
+        pretrained
+            .join(&self.settings.robot)
+            .join(&self.settings.env)
+            .join(&self.folder)
+    }
+    /// Where a spread entry's figures go.
+    pub fn spread_file(&self, pretrained: &Path) -> PathBuf {
+        self.policy_dir(pretrained)
+            .join("seeds")
+            .join(format!("{}.json", self.settings.seed))
+    }
+}
+
+/// A parsed, validated manifest.
+#[derive(Debug, Clone)]
+pub struct Manifest {
+    /// Its entries, in order.
+    pub entries: Vec<Entry>,
+}
+
+impl Manifest {
+    /// Parses a manifest and checks every entry's settings.
+    ///
+    /// # Errors
+    /// Unknown keys, bad values, an entry whose settings do not resolve, two entries with the
+    /// same run.
+    pub fn parse(text: &str) -> Result<Self> {
+        let raw: RawManifest = toml::from_str(text).context("invalid sweep manifest")?;
+        let mut entries = Vec::with_capacity(raw.run.len());
+        for (index, e) in raw.run.into_iter().enumerate() {
+            let mut settings = RunSettings::new(&e.robot, &e.env, &e.algo);
+            settings.her = e.her;
+            if let Some(p) = e.preset.or_else(|| raw.defaults.preset.clone()) {
+                settings.preset = p;
+            }
+            settings.seed = e.seed.or(raw.defaults.seed).unwrap_or(0);
+            if let Some(o) = e.env_options {
+                settings.env_options = o;
+            }
+            settings.overrides = e.overrides;
+            let steps = e.steps.or(raw.defaults.steps).unwrap_or(100_000);
+            settings.overrides.insert(
+                "total_timesteps".into(),
+                toml::Value::Integer(i64::try_from(steps)?),
+            );
+            if robots::builtin_files(&settings.robot).is_none() {
+                bail!(
+                    "run {index}: unknown robot `{}` (known: {})",
+                    settings.robot,
+                    robots::BUILTIN.join(", ")
+                );
+            }
+            settings
+                .algo_config()
+                .with_context(|| format!("run {index}"))?;
+            settings
+                .reach_config()
+                .with_context(|| format!("run {index}"))?;
+            if let Some(v) = &e.variant
+                && (v.is_empty()
+                    || !v
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_'))
+            {
+                bail!("run {index}: variant `{v}` must be letters, digits, - or _");
+            }
+            let folder = match &e.variant {
+                Some(v) => format!("{}-{v}", settings.algo_name()),
+                None => settings.algo_name(),
+            };
+            entries.push(Entry {
+                index,
+                settings,
+                steps,
+                folder,
+                role: e.role,
+                variant: e.variant,
+                note: e.note,
+            });
+        }
+        for (i, a) in entries.iter().enumerate() {
+            if let Some(b) = entries[..i].iter().find(|b| b.run_name() == a.run_name()) {
+                bail!(
+                    "runs {} and {} are the same run `{}`",
+                    b.index,
+                    a.index,
+                    a.run_name()
+                );
+            }
+        }
+        Ok(Self { entries })
+    }
+
+    /// Reads and parses a manifest file.
+    ///
+    /// # Errors
+    /// As [`Manifest::parse`], or an unreadable file.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text =
+            fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        Self::parse(&text).with_context(|| format!("in {}", path.display()))
+    }
+}
+
+/// Where a sweep reads and writes.
+#[derive(Debug, Clone)]
+pub struct SweepDirs {
+    /// Run directories (`runs/zoo`).
+    pub runs: PathBuf,
+    /// Policy folders (`pretrained`).
+    pub pretrained: PathBuf,
+}
+
+/// Where an entry stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Not started.
+    New,
+    /// Started: resumes from its last checkpoint.
+    Partial,
+    /// Trained, not exported yet.
+    Trained,
+    /// Trained and exported: nothing to do.
+    Done,
+}
+
+fn json_file(path: &Path) -> Option<serde_json::Value> {
+    serde_json::from_str(&fs::read_to_string(path).ok()?).ok()
+}
+
+/// Whether an exported policy folder holds this entry's run (same algorithm, preset, seed and
+/// step budget).
+fn exported_matches(entry: &Entry, dir: &Path) -> bool {
+    let Some(meta) = json_file(&dir.join("policy.json")) else {
+        return false;
+    };
+    let r = &meta["recipe"];
+    meta["algo"] == entry.settings.algo_name()
+        && r["preset"] == entry.settings.preset
+        && r["seed"] == entry.settings.seed
+        && r["timesteps"].as_u64().is_some_and(|t| t >= entry.steps)
+}
+
+/// The status of `entry`.
+pub fn status(entry: &Entry, dirs: &SweepDirs) -> Status {
+    let done = match entry.role {
+        Role::Ship => exported_matches(entry, &entry.policy_dir(&dirs.pretrained)),
+        Role::Spread => entry.spread_file(&dirs.pretrained).is_file(),
+    };
+    if done {
+        return Status::Done;
+    }
+    let dir = dirs.runs.join(entry.run_name());
+    let trained = json_file(&dir.join("summary.json"))
+        .and_then(|s| s["timesteps"].as_u64())
+        .is_some_and(|t| t >= entry.steps)
+        && dir.join("model").join("policy.json").is_file();
+    if trained {
+        Status::Trained
+    } else if dir.join("latest").is_file() || dir.join("run.toml").is_file() {
+        Status::Partial
+    } else {
+        Status::New
+    }
+}
+
+/// A lock on a run directory, released on drop.
+struct Lock(PathBuf);
+
+impl Lock {
+    fn take(dir: &Path) -> Result<Self> {
+        fs::create_dir_all(dir)?;
+        let path = dir.join(".sweep-lock");
+        let me = format!("{}\n", std::process::id());
+        for _ in 0..2 {
+            match fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&path)
+            {
+                Ok(mut f) => {
+                    use std::io::Write as _;
+                    f.write_all(me.as_bytes())?;
+                    return Ok(Self(path));
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let pid = fs::read_to_string(&path).unwrap_or_default();
+                    let pid = pid.trim();
+                    if !pid.is_empty() && Path::new("/proc").join(pid).exists() {
+                        bail!(
+                            "{} is being trained by process {pid}; not starting it twice",
+                            dir.display()
+                        );
+                    }
+                    // A lock left by a process that died: take the run over.
+                    fs::remove_file(&path)?;
+                }
+                Err(e) => return Err(e.into()),
+            }
+        }
+        bail!("cannot lock {}", dir.display())
+    }
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        let _ = fs::remove_file(&self.0);
+    }
+}
+
+/// Wall time of a run over all its invocations, from its log (each resumed invocation restarts
+/// `time/time_elapsed` from zero).
+pub fn total_wall_time(rows_csv: &str) -> f64 {
+    let mut lines = rows_csv.lines();
+    let Some(header) = lines.next() else {
+        return 0.0;
+    };
+    let Some(col) = header
+        .split(',')
+        .position(|h| h.trim() == "time/time_elapsed")
+    else {
+        return 0.0;
+    };
+    let (mut total, mut last) = (0.0, 0.0);
+    for line in lines {
+        let Some(t) = line
+            .split(',')
+            .nth(col)
+            .and_then(|c| c.trim().parse::<f64>().ok())
+        else {
+            continue;
+        };
+        if t < last {
+            total += last;
+        }
+        last = t;
+    }
+    total + last
+}
+
+/// Runs entry `index` to the end: trains (or resumes) unless trained, then exports.
+///
+/// # Errors
+/// An index beyond the manifest, a run in use by another process, training or export failures.
+pub fn run_index(manifest: &Manifest, index: usize, dirs: &SweepDirs, quiet: bool) -> Result<()> {
+    let entry = manifest.entries.get(index).with_context(|| {
+        format!(
+            "index {index}: the manifest has {} runs",
+            manifest.entries.len()
+        )
+    })?;
+    let dir = dirs.runs.join(entry.run_name());
+    let status0 = status(entry, dirs);
+    if status0 == Status::Done {
+        println!("run {index} ({}) is done", entry.run_name());
+        return Ok(());
+    }
+    let _lock = Lock::take(&dir)?;
+    let status1 = status(entry, dirs);
+    if matches!(status1, Status::New | Status::Partial) {
+        let resume = dir.join("latest").is_file();
+        println!(
+            "run {index} ({}): {}",
+            entry.run_name(),
+            if resume { "resuming" } else { "training" }
+        );
+        crate::run::train(
+            &entry.settings,
+            &dir,
+            &TrainOptions {
+                resume,
+                // A run.toml without a checkpoint is a run that died before its first one.
+                force: !resume && dir.join("run.toml").is_file(),
+                checkpoint_every: 10_000,
+                quiet,
+            },
+        )?;
+    }
+    match entry.role {
+        Role::Ship => {
+            let out = entry.policy_dir(&dirs.pretrained);
+            crate::export(&dir, &out, 100, 1000)?;
+            println!("run {index}: exported to {}", out.display());
+        }
+        Role::Spread => {
+            let figures = spread_figures(&dir, entry)?;
+            let path = entry.spread_file(&dirs.pretrained);
+            if let Some(parent) = path.parent() {
+                fs::create_dir_all(parent)?;
+            }
+            write_atomic(&path, serde_json::to_string_pretty(&figures)?.as_bytes())?;
+            println!("run {index}: figures in {}", path.display());
+        }
+    }
+    write_aggregate(manifest, dirs)?;
+    Ok(())
+}
+
+/// What a spread entry keeps: the figures of both recipes of the paper.
+fn spread_figures(dir: &Path, entry: &Entry) -> Result<serde_json::Value> {
+    let (policy, mut env, _) = crate::evaluate::load(dir)?;
+    let (figures, runs) = eval::evaluate(&policy, &mut env, 100, 1000)?;
+    let (wide, wide_runs) = eval::evaluate(&policy, &mut env, 1000, crate::WIDE_EVAL_FIRST_SEED)?;
+    let rows = metrics::read_log(&dir.join("progress.csv"))?;
+    let log = metrics::log_metrics(&rows, metrics::threshold(&entry.settings.env));
+    Ok(serde_json::json!({
+        "run": entry.run_name(),
+        "seed": entry.settings.seed,
+        "preset": entry.settings.preset,
+        "timesteps": entry.steps,
+        "git_commit": crate::run::git_commit(),
+        "random_targets": {"episodes": 100, "first_seed": 1000, "metrics": figures,
+            "interval95": eval::intervals95(&runs)},
+        "random_targets_wide": {"episodes": 1000, "first_seed": crate::WIDE_EVAL_FIRST_SEED,
+            "metrics": wide, "interval95": eval::intervals95(&wide_runs)},
+        "training_log": {"metrics": log},
+    }))
+}
+
+/// One line of the aggregate.
+#[derive(Debug, Clone, Serialize)]
+pub struct EntryReport {
+    /// Manifest index.
+    pub index: usize,
+    /// Run name.
+    pub run: String,
+    /// Algorithm name.
+    pub algo: String,
+    /// Where it stands.
+    pub status: Status,
+    /// Steps trained so far.
+    pub timesteps: Option<u64>,
+    /// Wall time over all invocations (s).
+    pub wall_time_s: Option<f64>,
+    /// Steps per second over all invocations.
+    pub steps_per_second: Option<f64>,
+}
+
+/// Where every entry stands, with wall times and throughput from the run directories.
+pub fn report(manifest: &Manifest, dirs: &SweepDirs) -> Vec<EntryReport> {
+    manifest
+        .entries
+        .iter()
+        .map(|e| {
+            let dir = dirs.runs.join(e.run_name());
+            let log = fs::read_to_string(dir.join("progress.csv")).ok();
+            let timesteps = log.as_deref().and_then(|l| {
+                l.lines()
+                    .last()
+                    .and_then(|r| r.split(',').next())
+                    .and_then(|c| c.parse().ok())
+            });
+            let wall = log.as_deref().map(total_wall_time).filter(|w| *w > 0.0);
+            EntryReport {
+                index: e.index,
+                run: e.run_name(),
+                algo: e.settings.algo_name(),
+                status: status(e, dirs),
+                timesteps,
+                wall_time_s: wall,
+                steps_per_second: match (timesteps, wall) {
+                    (Some(t), Some(w)) => Some(t as f64 / w),
+                    _ => None,
+                },
+            }
+        })
+        .collect()
+}
+
+/// Writes `<runs>/sweep.json`: the report of every entry.
+///
+/// # Errors
+/// I/O failures.
+pub fn write_aggregate(manifest: &Manifest, dirs: &SweepDirs) -> Result<PathBuf> {
+    fs::create_dir_all(&dirs.runs)?;
+    let path = dirs.runs.join("sweep.json");
+    let reports = report(manifest, dirs);
+    let done = reports.iter().filter(|r| r.status == Status::Done).count();
+    let value = serde_json::json!({
+        "entries": reports,
+        "done": done,
+        "total": manifest.entries.len(),
+    });
+    write_atomic(&path, serde_json::to_string_pretty(&value)?.as_bytes())?;
+    Ok(path)
+}
+
+/// Runs every unfinished entry, `jobs` at a time, each as `train sweep M --index I` in a child
+/// process (its output in `<runs>/<run>.log`). Returns the indices that failed.
+///
+/// # Errors
+/// The binary cannot be started, I/O failures.
+pub fn run_local(
+    manifest_path: &Path,
+    manifest: &Manifest,
+    dirs: &SweepDirs,
+    jobs: usize,
+) -> Result<Vec<usize>> {
+    let exe = std::env::current_exe().context("locating the train binary")?;
+    let mut pending: Vec<&Entry> = manifest
+        .entries
+        .iter()
+        .filter(|e| status(e, dirs) != Status::Done)
+        .collect();
+    pending.reverse();
+    println!(
+        "{} of {} runs to do, {} at a time",
+        pending.len(),
+        manifest.entries.len(),
+        jobs.max(1)
+    );
+    fs::create_dir_all(&dirs.runs)?;
+    let start = Instant::now();
+    let mut running: Vec<(usize, std::process::Child)> = Vec::new();
+    let mut failed = Vec::new();
+    loop {
+        while running.len() < jobs.max(1)
+            && let Some(e) = pending.pop()
+        {
+            let log = fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(dirs.runs.join(format!("{}.log", e.run_name())))?;
+            let child = Command::new(&exe)
+                .arg("sweep")
+                .arg(manifest_path)
+                .args(["--index", &e.index.to_string(), "--quiet"])
+                .arg("--runs-dir")
+                .arg(&dirs.runs)
+                .arg("--pretrained-dir")
+                .arg(&dirs.pretrained)
+                .stdout(log.try_clone()?)
+                .stderr(log)
+                .spawn()
+                .context("starting a sweep child")?;
+            println!("started run {} ({})", e.index, e.run_name());
+            running.push((e.index, child));
+        }
+        if running.is_empty() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(500));
+        let mut still = Vec::new();
+        for (index, mut child) in running {
+            match child.try_wait()? {
+                Some(code) => {
+                    let ok = code.success();
+                    println!(
+                        "run {index} {} after {:.0} s of the sweep",
+                        if ok { "finished" } else { "FAILED" },
+                        start.elapsed().as_secs_f64()
+                    );
+                    if !ok {
+                        failed.push(index);
+                    }
+                }
+                None => still.push((index, child)),
+            }
+        }
+        running = still;
+    }
+    write_aggregate(manifest, dirs)?;
+    Ok(failed)
+}
+
+/// A Slurm job array for the manifest: task `i` runs `train sweep M --index i`. (`#SBATCH`
+/// lines are not shell-quoted: the runs directory must not contain whitespace.)
+pub fn slurm_script(
+    exe: &Path,
+    manifest_path: &Path,
+    manifest: &Manifest,
+    dirs: &SweepDirs,
+    max_parallel: usize,
+) -> String {
+    let n = manifest.entries.len();
+    format!(
+        "#!/bin/bash\n\
+         # Written by `train sweep --slurm`: one array task per manifest entry; each runs\n\
+         # `train sweep <manifest> --index $SLURM_ARRAY_TASK_ID` (idempotent: a finished entry\n\
+         # is a no-op, an interrupted one resumes). Submit with `sbatch {script}`.\n\
+         #SBATCH --job-name=reachlab-sweep\n\
+         #SBATCH --array=0-{last}%{max_parallel}\n\
+         #SBATCH --cpus-per-task=1\n\
+         #SBATCH --ntasks=1\n\
+         #SBATCH --output={runs_raw}/slurm-%A_%a.out\n\
+         set -euo pipefail\n\
+         exec {exe} sweep {manifest} --index \"$SLURM_ARRAY_TASK_ID\" --quiet \\\n    \
+         --runs-dir {runs} --pretrained-dir {pretrained}\n",
+        script = dirs.runs.join("sweep.sbatch").display(),
+        last = n.saturating_sub(1),
+        max_parallel = max_parallel.max(1),
+        runs = shell_quote(&dirs.runs),
+        runs_raw = dirs.runs.display(),
+        exe = shell_quote(exe),
+        manifest = shell_quote(manifest_path),
+        pretrained = shell_quote(&dirs.pretrained),
+    )
+}
+
+fn shell_quote(p: &Path) -> String {
+    let s = p.display().to_string();
+    if s.chars()
+        .all(|c| c.is_ascii_alphanumeric() || "/._-+".contains(c))
+    {
+        s
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TWO: &str = r#"
+        [defaults]
+        steps = 300
+        [[run]]
+        robot = "ur3"
+        env = "e1"
+        algo = "td3"
+        [[run]]
+        robot = "epson_ls3_b401s"
+        env = "e2"
+        algo = "ddpg"
+        her = true
+        seed = 1
+        role = "spread"
+        [[run]]
+        robot = "ur3"
+        env = "e1"
+        algo = "td3"
+        variant = "lr3e-4"
+        overrides = { learning_rate = 3e-4 }
+    "#;
+
+    #[test]
+    fn a_manifest_resolves_names_defaults_and_roles() {
+        let m = Manifest::parse(TWO).unwrap();
+        assert_eq!(m.entries.len(), 3);
+        assert_eq!(m.entries[0].run_name(), "ur3__e1__td3__0");
+        assert_eq!(m.entries[0].steps, 300);
+        assert_eq!(m.entries[1].run_name(), "epson_ls3_b401s__e2__ddpg_her__1");
+        assert_eq!(m.entries[1].role, Role::Spread);
+        assert_eq!(m.entries[2].folder, "td3-lr3e-4");
+        assert_eq!(
+            m.entries[2].settings.algo_config().unwrap().learning_rate,
+            3e-4
+        );
+        assert_eq!(
+            m.entries[0].settings.algo_config().unwrap().total_timesteps,
+            300
+        );
+    }
+
+    #[test]
+    fn bad_manifests_name_the_entry() {
+        let dup = "[[run]]\nrobot='ur3'\nenv='e1'\nalgo='td3'\n[[run]]\nrobot='ur3'\nenv='e1'\nalgo='td3'\n";
+        assert!(format!("{:#}", Manifest::parse(dup).unwrap_err()).contains("same run"));
+        let bad = "[[run]]\nrobot='kuka'\nenv='e1'\nalgo='td3'\n";
+        assert!(format!("{:#}", Manifest::parse(bad).unwrap_err()).contains("run 0"));
+        let key = "[[run]]\nrobot='ur3'\nenv='e1'\nalgo='td3'\ncolour=1\n";
+        assert!(Manifest::parse(key).is_err());
+        let var = "[[run]]\nrobot='ur3'\nenv='e1'\nalgo='td3'\nvariant='a b'\n";
+        assert!(Manifest::parse(var).is_err());
+    }
+
+    #[test]
+    fn the_shipped_zoo_manifest_parses() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../pretrained/zoo.toml");
+        let m = Manifest::read(&path).unwrap();
+        assert!(m.entries.len() >= 22, "{}", m.entries.len());
+        let ship = m.entries.iter().filter(|e| e.role == Role::Ship).count();
+        assert!(ship >= 22);
+    }
+
+    #[test]
+    fn wall_time_adds_up_resumed_invocations() {
+        let log = "time/total_timesteps,time/time_elapsed\n10,1.0\n20,2.5\n30,0.5\n40,1.5\n";
+        assert!((total_wall_time(log) - 4.0).abs() < 1e-12);
+        assert_eq!(total_wall_time(""), 0.0);
+    }
+
+    #[test]
+    fn the_slurm_script_is_an_array_over_the_entries() {
+        let m = Manifest::parse(TWO).unwrap();
+        let dirs = SweepDirs {
+            runs: PathBuf::from("/tmp/runs"),
+            pretrained: PathBuf::from("/tmp/p q"),
+        };
+        let s = slurm_script(Path::new("/bin/train"), Path::new("/m.toml"), &m, &dirs, 2);
+        assert!(s.contains("#SBATCH --array=0-2%2"), "{s}");
+        assert!(
+            s.contains("#SBATCH --output=/tmp/runs/slurm-%A_%a.out"),
+            "{s}"
+        );
+        assert!(s.contains("--index \"$SLURM_ARRAY_TASK_ID\""));
+        assert!(s.contains("--pretrained-dir '/tmp/p q'"), "{s}");
+    }
+}
