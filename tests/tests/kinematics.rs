@@ -82,7 +82,7 @@ fn fk_and_jacobian_match_the_paper_for_every_robot_and_case() {
             for (row, values) in reference_jac.iter().enumerate() {
                 assert_eq!(values.len(), robot.dof());
                 for (col, &v) in values.iter().enumerate() {
-                    let d = (jac.get(row, col) - v).abs();
+                    let d = (jac.get(row, col).expect("entry") - v).abs();
                     jac_err = jac_err.max(d);
                     assert!(d <= FRAME_TOL, "{id} case {n}: J[{row}][{col}] {d:e}");
                 }
@@ -135,7 +135,7 @@ fn jacobian_equals_finite_differences() {
                 let v = (tp.translation - tm.translation) / (2.0 * h);
                 // ω from R(q+h) R(q−h)ᵀ ≈ exp([2h ω]×).
                 let w = rotation::angle_axis_error(&tp.matrix3, &tm.matrix3) / (2.0 * h);
-                let col = jac.column(k);
+                let col = jac.column(k).expect("column");
                 let numeric = [v.x, v.y, v.z, w.x, w.y, w.z];
                 for (a, b) in col.iter().zip(numeric) {
                     assert!(

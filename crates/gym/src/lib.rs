@@ -142,6 +142,20 @@ pub enum GymError {
     /// Anything environment-specific.
     #[error("{0}")]
     Env(String),
+    /// [`GoalEnv::compute_rewards`] got goal batches that do not fit together: `achieved` and
+    /// `desired` must have the same length, a positive whole number of values (the goal
+    /// dimension) per reward in `out`, and no goals at all when `out` is empty.
+    #[error(
+        "goal batches do not fit: {achieved} achieved and {desired} desired values for {out} rewards (equal lengths, the same positive number of values per reward)"
+    )]
+    GoalLengths {
+        /// Length of `achieved`.
+        achieved: usize,
+        /// Length of `desired`.
+        desired: usize,
+        /// Length of `out` (rewards asked for).
+        out: usize,
+    },
 }
 
 /// A goal-conditioned environment.
@@ -172,13 +186,28 @@ pub trait GoalEnv {
     fn compute_reward(&self, achieved: &[f32], desired: &[f32], info: Option<&Self::Info>) -> f32;
 
     /// [`GoalEnv::compute_reward`] over a batch of goals laid out back to back
-    /// (`achieved.len() == desired.len() == out.len() * goal_dim`).
-    fn compute_rewards(&self, achieved: &[f32], desired: &[f32], out: &mut [f32]) {
-        let goal_dim = if out.is_empty() {
-            1
-        } else {
-            achieved.len() / out.len()
-        };
+    /// (`achieved.len() == desired.len() == out.len() * goal_dim`, `goal_dim ≥ 1`); the goal
+    /// dimension is inferred from the lengths.
+    ///
+    /// # Errors
+    /// [`GymError::GoalLengths`] when the lengths do not fit (a goal dimension of zero
+    /// included); `out` is then unchanged.
+    fn compute_rewards(
+        &self,
+        achieved: &[f32],
+        desired: &[f32],
+        out: &mut [f32],
+    ) -> Result<(), GymError> {
+        let goal_dim =
+            goal_dim_of(achieved.len(), desired.len(), out.len()).ok_or(GymError::GoalLengths {
+                achieved: achieved.len(),
+                desired: desired.len(),
+                out: out.len(),
+            })?;
+        if goal_dim == 0 {
+            // No rewards asked for, no goals given.
+            return Ok(());
+        }
         for ((a, d), r) in achieved
             .chunks_exact(goal_dim)
             .zip(desired.chunks_exact(goal_dim))
@@ -186,7 +215,20 @@ pub trait GoalEnv {
         {
             *r = self.compute_reward(a, d, None);
         }
+        Ok(())
     }
+}
+
+/// The goal dimension of a batch of `out` rewards over `achieved` and `desired` values laid out
+/// back to back: `Some(0)` for an empty batch, `None` when the lengths do not fit.
+fn goal_dim_of(achieved: usize, desired: usize, out: usize) -> Option<usize> {
+    if achieved != desired {
+        return None;
+    }
+    if out == 0 {
+        return (achieved == 0).then_some(0);
+    }
+    (achieved > 0 && achieved.is_multiple_of(out)).then_some(achieved / out)
 }
 
 #[cfg(test)]
@@ -214,5 +256,72 @@ mod tests {
             desired_goal: vec![4.0],
         };
         assert_eq!(o.flatten(), vec![3.0, 4.0, 1.0, 2.0]);
+    }
+
+    /// A goal environment whose reward is minus the L1 distance between the goals.
+    struct L1Goals;
+
+    #[derive(Debug, Clone)]
+    struct NoInfo;
+
+    impl StepInfo for NoInfo {
+        fn is_success(&self) -> bool {
+            false
+        }
+    }
+
+    impl GoalEnv for L1Goals {
+        type Info = NoInfo;
+        fn spaces(&self) -> GoalSpaces {
+            GoalSpaces {
+                action: BoxSpace::uniform(1, -1.0, 1.0),
+                observation: BoxSpace::uniform(1, -1.0, 1.0),
+                goal: BoxSpace::uniform(2, -1.0, 1.0),
+            }
+        }
+        fn reset(&mut self, _seed: Option<u64>) -> Result<(GoalObs, NoInfo), GymError> {
+            Ok((GoalObs::default(), NoInfo))
+        }
+        fn step(&mut self, _action: &[f32]) -> Result<Step<NoInfo>, GymError> {
+            Err(GymError::NeedsReset)
+        }
+        fn compute_reward(&self, achieved: &[f32], desired: &[f32], _info: Option<&NoInfo>) -> f32 {
+            -achieved
+                .iter()
+                .zip(desired)
+                .map(|(a, d)| (a - d).abs())
+                .sum::<f32>()
+        }
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn compute_rewards_goes_goal_by_goal() {
+        let mut out = [0.0; 2];
+        L1Goals
+            .compute_rewards(&[0.0, 0.0, 1.0, 1.0], &[1.0, 0.0, 1.0, 3.0], &mut out)
+            .unwrap();
+        assert_eq!(out, [-1.0, -2.0]);
+        // An empty batch is no work, not an error.
+        L1Goals.compute_rewards(&[], &[], &mut []).unwrap();
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn compute_rewards_refuses_lengths_that_do_not_fit() {
+        // (achieved, desired, out): a goal dimension of zero; achieved and desired of different
+        // lengths; lengths that are not a multiple of out; goals for no rewards.
+        for (achieved, desired, out) in [(0, 0, 2), (4, 2, 2), (4, 6, 2), (5, 5, 2), (2, 2, 0)] {
+            let mut rewards = vec![7.0; out];
+            let result =
+                L1Goals.compute_rewards(&vec![0.0; achieved], &vec![0.0; desired], &mut rewards);
+            assert_eq!(
+                result,
+                Err(GymError::GoalLengths {
+                    achieved,
+                    desired,
+                    out
+                })
+            );
+            assert!(rewards.iter().all(|&r| r == 7.0), "out was written");
+        }
     }
 }

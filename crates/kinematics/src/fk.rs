@@ -17,12 +17,13 @@ pub struct Frames {
 }
 
 impl Frames {
-    /// World pose of a frame reference.
-    pub fn get(&self, frame: FrameRef) -> DAffine3 {
+    /// World pose of a frame reference; `None` for [`FrameRef::Joint`] past the joint frames held
+    /// (a frame of another robot).
+    pub fn get(&self, frame: FrameRef) -> Option<DAffine3> {
         match frame {
-            FrameRef::World => DAffine3::IDENTITY,
-            FrameRef::Base => self.base,
-            FrameRef::Joint(k) => self.joints[k],
+            FrameRef::World => Some(DAffine3::IDENTITY),
+            FrameRef::Base => Some(self.base),
+            FrameRef::Joint(k) => self.joints.get(k).copied(),
         }
     }
 }
@@ -39,13 +40,14 @@ impl Jacobian {
     pub fn dof(&self) -> usize {
         self.dof
     }
-    /// Column `k`: `[v_x, v_y, v_z, ω_x, ω_y, ω_z]` per unit of joint `k`.
-    pub fn column(&self, k: usize) -> [f64; 6] {
-        self.cols[k]
+    /// Column `k`: `[v_x, v_y, v_z, ω_x, ω_y, ω_z]` per unit of joint `k`; `None` unless
+    /// `k < dof`.
+    pub fn column(&self, k: usize) -> Option<[f64; 6]> {
+        self.columns().get(k).copied()
     }
-    /// Entry at `row` (0..6) and `col` (0..dof).
-    pub fn get(&self, row: usize, col: usize) -> f64 {
-        self.cols[col][row]
+    /// Entry at `row` (0..6) and `col` (0..dof); `None` outside.
+    pub fn get(&self, row: usize, col: usize) -> Option<f64> {
+        self.columns().get(col)?.get(row).copied()
     }
     /// The columns in use.
     pub fn columns(&self) -> &[[f64; 6]] {
@@ -219,5 +221,47 @@ impl Robot {
         let mut frames = [DAffine3::IDENTITY; MAX_DOF];
         let ee = self.frames_unchecked(q, &mut frames);
         self.jacobian_from_frames(&frames[..self.dof()], &ee)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wasm_bindgen_test::wasm_bindgen_test;
+
+    /// Two revolute joints about z, 1 m apart along x.
+    const TWO_JOINTS: &str = r#"<robot name="two">
+  <link name="base"/><link name="a"/><link name="b"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="a"/><child link="b"/>
+    <origin xyz="1 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+</robot>"#;
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn frames_get_is_none_past_the_joint_frames() {
+        let robot = Robot::from_urdf_str(TWO_JOINTS).unwrap();
+        let frames = robot.forward_kinematics(&[0.0, 0.0]).unwrap();
+        assert_eq!(frames.get(FrameRef::World), Some(DAffine3::IDENTITY));
+        assert_eq!(frames.get(FrameRef::Base), Some(frames.base));
+        assert_eq!(frames.get(FrameRef::Joint(1)), Some(frames.joints[1]));
+        assert_eq!(frames.get(FrameRef::Joint(2)), None);
+        assert_eq!(frames.get(FrameRef::Joint(usize::MAX)), None);
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn jacobian_entries_and_columns_are_none_out_of_range() {
+        let robot = Robot::from_urdf_str(TWO_JOINTS).unwrap();
+        let jacobian = robot.jacobian(&[0.0, 0.0]).unwrap();
+        // Joint 1 at the origin, the tool 1 m along x: ∂p/∂q₁ = ẑ × x̂ = ŷ.
+        assert_eq!(jacobian.column(0), Some([0.0, 1.0, 0.0, 0.0, 0.0, 1.0]));
+        assert_eq!(jacobian.get(1, 0), Some(1.0));
+        assert_eq!(jacobian.get(5, 1), Some(1.0));
+        // Past the robot's joints (but inside the fixed storage), past MAX_DOF, past row 5.
+        assert_eq!(jacobian.column(2), None);
+        assert_eq!(jacobian.column(MAX_DOF), None);
+        assert_eq!(jacobian.get(0, 2), None);
+        assert_eq!(jacobian.get(0, MAX_DOF), None);
+        assert_eq!(jacobian.get(6, 0), None);
     }
 }

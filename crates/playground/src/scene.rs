@@ -175,13 +175,17 @@ pub fn bounding_size(geometry: &Geometry) -> Option<DVec3> {
     }
 }
 
-/// Appends one mesh per drawable visual of `robot`, placed by `frames`.
+/// Appends one mesh per drawable visual of `robot`, placed by `frames` (visuals on a frame that
+/// `frames` lacks, frames of another robot, are skipped).
 pub fn robot_meshes(robot: &Robot, frames: &Frames, out: &mut Vec<MeshInstance>) {
     for visual in robot.visuals() {
         let Some((shape, scale)) = shape_of(&visual.geometry) else {
             continue;
         };
-        let pose = frames.get(visual.frame) * visual.offset;
+        let Some(frame) = frames.get(visual.frame) else {
+            continue;
+        };
+        let pose = frame * visual.offset;
         let color = visual
             .rgba
             .map_or(DEFAULT_VISUAL, |c| c.map(|v| v.clamp(0.0, 1.0) as f32));
@@ -194,13 +198,17 @@ pub fn robot_meshes(robot: &Robot, frames: &Frames, out: &mut Vec<MeshInstance>)
 }
 
 /// Appends one wire box per collider of `robot`, placed by `frames`: the oriented box itself
-/// for box colliders, the bounding box for other shapes.
+/// for box colliders, the bounding box for other shapes (colliders on a frame that `frames`
+/// lacks are skipped).
 pub fn collider_boxes(robot: &Robot, frames: &Frames, color: Color, out: &mut Vec<WireBox>) {
     for collider in robot.colliders() {
         let Some(size) = bounding_size(&collider.geometry) else {
             continue;
         };
-        let pose = frames.get(collider.frame) * collider.offset;
+        let Some(frame) = frames.get(collider.frame) else {
+            continue;
+        };
+        let pose = frame * collider.offset;
         out.push(WireBox {
             transform: affine_to_mat4(&pose) * Mat4::from_scale(size.as_vec3()),
             color,
@@ -228,7 +236,10 @@ pub fn robot_bounds(robot: &Robot, frames: &Frames) -> Option<Aabb> {
         let Some(size) = bounding_size(&visual.geometry) else {
             continue;
         };
-        let pose = frames.get(visual.frame) * visual.offset;
+        let Some(frame) = frames.get(visual.frame) else {
+            continue;
+        };
+        let pose = frame * visual.offset;
         for i in 0..8 {
             let sign = DVec3::new(
                 if i & 1 == 0 { -0.5 } else { 0.5 },
@@ -397,7 +408,7 @@ mod tests {
         robot_meshes(robot, &frames, &mut meshes);
         assert_eq!(meshes.len(), robot.visuals().len());
         for (mesh, visual) in meshes.iter().zip(robot.visuals()) {
-            let pose = frames.get(visual.frame) * visual.offset;
+            let pose = frames.get(visual.frame).unwrap() * visual.offset;
             let centre = mesh.transform.transform_point3(Vec3::ZERO);
             assert!(centre.abs_diff_eq(pose.translation.as_vec3(), 1e-5));
             if let Geometry::Box { size } = visual.geometry {
@@ -441,7 +452,7 @@ mod tests {
             assert_eq!(colliders, package.robot.colliders().len(), "{id}");
             assert!(scene.meshes.is_empty(), "{id}: no robot meshes");
             for (wire, collider) in scene.wire_boxes.iter().zip(package.robot.colliders()) {
-                let pose = frames.get(collider.frame) * collider.offset;
+                let pose = frames.get(collider.frame).unwrap() * collider.offset;
                 let centre = wire.transform.transform_point3(Vec3::ZERO);
                 assert!(centre.abs_diff_eq(pose.translation.as_vec3(), 1e-5), "{id}");
             }
@@ -483,7 +494,7 @@ mod tests {
             let frames = package.robot.forward_kinematics(&env.home).unwrap();
             let bounds = robot_bounds(&package.robot, &frames).unwrap();
             for visual in package.robot.visuals() {
-                let p = (frames.get(visual.frame) * visual.offset).translation;
+                let p = (frames.get(visual.frame).unwrap() * visual.offset).translation;
                 assert!(bounds.contains(p), "{id}: {p} outside {bounds:?}");
             }
         }

@@ -14,6 +14,7 @@
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
 
+use crate::RlError;
 use crate::config::{GoalSelection, HerConfig};
 
 /// One transition, as network inputs.
@@ -165,10 +166,24 @@ impl ReplayBuffer {
     }
 
     /// Stores a transition (overwriting the oldest when full).
-    pub fn add(&mut self, t: Transition<'_>) {
-        debug_assert_eq!(t.obs.len(), self.obs_dim);
-        debug_assert_eq!(t.next_obs.len(), self.obs_dim);
-        debug_assert_eq!(t.action.len(), self.action_dim);
+    ///
+    /// # Errors
+    /// [`RlError::TransitionLength`] when `obs`, `next_obs` or `action` does not have the length
+    /// the buffer was made for; the buffer is then unchanged.
+    pub fn add(&mut self, t: Transition<'_>) -> Result<(), RlError> {
+        for (field, expected, got) in [
+            ("obs", self.obs_dim, t.obs.len()),
+            ("next_obs", self.obs_dim, t.next_obs.len()),
+            ("action", self.action_dim, t.action.len()),
+        ] {
+            if got != expected {
+                return Err(RlError::TransitionLength {
+                    field,
+                    expected,
+                    got,
+                });
+            }
+        }
         let slot = self.pos;
         if let Some(h) = &mut self.her {
             // Overwriting a slot of an old episode deletes that whole episode (SB3's rule).
@@ -219,6 +234,7 @@ impl ReplayBuffer {
             h.valid += length;
             h.current_len = 0;
         }
+        Ok(())
     }
 
     fn push_row(&self, slot: usize, batch: &mut Batch) {
@@ -339,8 +355,8 @@ impl ReplayBuffer {
     pub(crate) fn join_from_encoding(
         h: BufferHeader,
         arrays: Vec<Vec<f32>>,
-    ) -> Result<Self, crate::RlError> {
-        let bad = |what: &str| crate::RlError::Checkpoint {
+    ) -> Result<Self, RlError> {
+        let bad = |what: &str| RlError::Checkpoint {
             reason: format!("the buffer file is inconsistent ({what})"),
         };
         let mut it = arrays.into_iter();
@@ -385,6 +401,7 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand::rngs::Xoshiro256PlusPlus;
+    use wasm_bindgen_test::wasm_bindgen_test;
 
     /// Transitions of a 1-D goal task: obs = [achieved, desired], episode `e` step `t` achieves
     /// `10e + t + 1`.
@@ -398,14 +415,16 @@ mod tests {
                 let achieved = (10 * e + t) as f32;
                 let obs = [achieved, -1.0];
                 let next = [achieved + 1.0, -1.0];
-                buffer.add(Transition {
-                    obs: &obs,
-                    action: &[0.0],
-                    reward: -1.0,
-                    next_obs: &next,
-                    terminated: false,
-                    truncated: t + 1 == length,
-                });
+                buffer
+                    .add(Transition {
+                        obs: &obs,
+                        action: &[0.0],
+                        reward: -1.0,
+                        next_obs: &next,
+                        terminated: false,
+                        truncated: t + 1 == length,
+                    })
+                    .unwrap();
             }
         }
     }
@@ -417,7 +436,7 @@ mod tests {
         }
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn bytes_round_trip() {
         let mut b = ReplayBuffer::with_her(50, 2, 1, 1, her(GoalSelection::Future));
         fill(&mut b, 4, 7);
@@ -431,7 +450,54 @@ mod tests {
         assert!(ReplayBuffer::from_bytes(&[1, 2, 3]).is_err());
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
+    fn a_transition_of_the_wrong_length_is_refused_and_nothing_is_stored() {
+        let mut b = ReplayBuffer::with_her(10, 2, 1, 1, her(GoalSelection::Future));
+        let (good, long, short) = ([0.0, 0.0], [0.0; 3], [0.0; 0]);
+        // (obs, action, next_obs) and the error they give.
+        type Case<'a> = (&'a [f32], &'a [f32], &'a [f32], &'static str, usize, usize);
+        let cases: [Case<'_>; 3] = [
+            (&long, &[0.0], &good, "obs", 2, 3),
+            (&good, &[0.0], &short, "next_obs", 2, 0),
+            (&good, &[0.0, 0.0], &good, "action", 1, 2),
+        ];
+        for (obs, action, next_obs, field, expected, got) in cases {
+            let result = b.add(Transition {
+                obs,
+                action,
+                reward: 0.0,
+                next_obs,
+                terminated: false,
+                truncated: true,
+            });
+            assert_eq!(
+                result,
+                Err(RlError::TransitionLength {
+                    field,
+                    expected,
+                    got
+                })
+            );
+            assert!(
+                b.is_empty() && !b.can_sample(),
+                "{field}: something was stored"
+            );
+        }
+        // The buffer still takes a transition that fits, as its first.
+        b.add(Transition {
+            obs: &good,
+            action: &[0.0],
+            reward: 0.0,
+            next_obs: &good,
+            terminated: false,
+            truncated: true,
+        })
+        .unwrap();
+        assert_eq!(b.len(), 1);
+        assert!(b.can_sample());
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
     fn truncation_bootstraps_and_termination_does_not() {
         let mut b = ReplayBuffer::new(10, 2, 1);
         for (terminated, truncated) in [(false, true), (true, false)] {
@@ -442,7 +508,8 @@ mod tests {
                 next_obs: &[0.0, 0.0],
                 terminated,
                 truncated,
-            });
+            })
+            .unwrap();
         }
         let mut batch = Batch::default();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(0);
@@ -451,7 +518,7 @@ mod tests {
         assert!(batch.not_done.contains(&1.0) && batch.not_done.contains(&0.0));
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn her_relabels_obs_and_next_obs_with_future_goals_of_the_same_episode() {
         let mut b = ReplayBuffer::with_her(1000, 2, 1, 1, her(GoalSelection::Future));
         fill(&mut b, 5, 6);
@@ -484,7 +551,7 @@ mod tests {
         }
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn her_final_and_episode_strategies() {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(2);
         for strategy in [GoalSelection::Final, GoalSelection::Episode] {
@@ -504,7 +571,7 @@ mod tests {
         }
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn her_samples_only_finished_episodes_and_forgets_overwritten_ones() {
         let mut b = ReplayBuffer::with_her(12, 2, 1, 1, her(GoalSelection::Future));
         let mut batch = Batch::default();
@@ -518,7 +585,8 @@ mod tests {
             next_obs: &obs,
             terminated: false,
             truncated: false,
-        });
+        })
+        .unwrap();
         assert!(!b.sample(4, &mut rng, &|_, _| 0.0, &mut batch));
         assert_eq!(batch.size, 0);
         let mut b = ReplayBuffer::with_her(12, 2, 1, 1, her(GoalSelection::Future));

@@ -79,6 +79,17 @@ pub enum RlError {
         /// What is wrong.
         reason: String,
     },
+    /// A transition given to [`ReplayBuffer::add`] has a field of the wrong length; nothing was
+    /// stored.
+    #[error("the transition's `{field}` has {got} values; the replay buffer stores {expected}")]
+    TransitionLength {
+        /// The field: `"obs"`, `"next_obs"` or `"action"`.
+        field: &'static str,
+        /// The length the buffer was made for.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
     /// A learner without critics (a defect of the configuration checks).
     #[error("no critic configured")]
     NoCritic,

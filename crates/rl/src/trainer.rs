@@ -185,7 +185,8 @@ impl<E: GoalEnv> Trainer<E> {
     /// One environment step, stored, then the gradient steps that are due.
     ///
     /// # Errors
-    /// An environment failure or a non-finite loss (the update is then not applied).
+    /// An environment failure, an observation or action of the wrong length
+    /// ([`RlError::TransitionLength`]), or a non-finite loss (the update is then not applied).
     pub fn step(&mut self) -> Result<StepOutcome, RlError> {
         let action = self.exploration_action()?;
         let step = self.env.step(&action)?;
@@ -200,7 +201,7 @@ impl<E: GoalEnv> Trainer<E> {
             next_obs: &next_flat,
             terminated: step.terminated,
             truncated: step.truncated,
-        });
+        })?;
         self.num_timesteps += 1;
         self.ep_reward += step.reward;
         self.ep_length += 1;
