@@ -1,6 +1,8 @@
 //! `cargo xtask test`: every test of the project, in one command, in this order:
 //!
-//! 0. `cargo fmt --all --check` and `cargo clippy --workspace --all-targets -- -D warnings`;
+//! 0. the dependency arrows against ARCHITECTURE.md (`cargo xtask arrows`, before installing
+//!    anything), then `cargo fmt --all --check` and
+//!    `cargo clippy --workspace --all-targets -- -D warnings`;
 //! 1. native: `cargo test --workspace` (unit tests, cross-crate tests in `tests/`, doc tests,
 //!    the offscreen GPU tests on Mesa's lavapipe);
 //! 2. wasm in Node: the same test bodies of the target-agnostic crates under
@@ -20,7 +22,7 @@ use std::process::Command;
 
 use anyhow::Result;
 
-use crate::{tools, web};
+use crate::{arrows, tools, web};
 
 /// Crates whose tests also run as wasm in Node.
 pub const WASM_NODE_PACKAGES: &[&str] = &[
@@ -30,6 +32,7 @@ pub const WASM_NODE_PACKAGES: &[&str] = &[
     "gym",
     "env",
     "policy",
+    "rl",
     "reachlab-tests",
 ];
 
@@ -53,6 +56,8 @@ fn require(cmd: &mut Command, name: &str) {
 
 /// Runs every test.
 pub fn run(root: &Path, args: &[String]) -> Result<()> {
+    // The dependency arrows first: a second, and nothing to install.
+    arrows::run(root)?;
     if !args.iter().any(|a| a == "--no-install") {
         setup(root)?;
     }

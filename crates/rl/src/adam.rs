@@ -144,6 +144,7 @@ mod tests {
     use burn::module::Param;
     use burn::nn::Linear;
     use burn::optim::GradientsParams;
+    use wasm_bindgen_test::wasm_bindgen_test;
 
     fn layer(device: &Device) -> Linear {
         let w: Vec<f32> = (0..12).map(|i| (i as f32 * 0.37).sin()).collect();
@@ -163,7 +164,7 @@ mod tests {
         (host(l.weight.val()), host(bias))
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn fused_adam_is_bit_identical_to_burns_adam() {
         let device = Device::flex().autodiff();
         let (mut a, mut b) = (layer(&device), layer(&device));

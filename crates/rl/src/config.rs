@@ -564,8 +564,9 @@ impl AlgoConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use wasm_bindgen_test::wasm_bindgen_test;
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn paper_code_matches_what_the_scripts_ran() {
         let td3 = AlgoConfig::preset("paper-code", Algo::Td3, false).unwrap();
         assert_eq!(
@@ -609,7 +610,7 @@ mod tests {
         );
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn unknown_keys_and_impossible_values_are_named() {
         let mut o = Table::new();
         o.insert("learning_rat".into(), Value::Float(0.1));
@@ -651,7 +652,7 @@ mod tests {
         assert!(AlgoConfig::resolve(PAPER_CODE, Algo::Td3, true, &o).is_err());
     }
 
-    #[test]
+    #[wasm_bindgen_test(unsupported = test)]
     fn a_resolved_config_round_trips_through_toml() {
         let c = AlgoConfig::preset("paper-code", Algo::Sac, true).unwrap();
         let text = c.to_toml().unwrap();

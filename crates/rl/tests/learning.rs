@@ -2,14 +2,21 @@
 //! learns a dense point-reaching task in a few thousand steps; HER solves bit flipping, which the
 //! plain algorithm cannot; same seed, same run; checkpoints restore exactly; NaN losses stop
 //! without updating; Polyak averaging moves the targets.
+//!
+//! Every test runs natively and as wasm in Node, except the two that train for 18,000 and 40,000
+//! steps: as wasm, at several milliseconds per training step, they would take minutes (the
+//! others take about 20 s there together).
 
 // Test helpers outside `#[test]` functions may fail loudly too.
 #![allow(clippy::expect_used)]
 
 use burn::tensor::Device;
-use rl::envs::{BitFlipping, PointReach};
+#[cfg(not(target_arch = "wasm32"))]
+use rl::envs::BitFlipping;
+use rl::envs::PointReach;
 use rl::{Agent, Algo, AlgoConfig, Batch, RlError, Trainer};
 use toml::{Table, Value};
+use wasm_bindgen_test::wasm_bindgen_test;
 
 fn device() -> Device {
     Device::flex().autodiff()
@@ -28,6 +35,7 @@ fn small(algo: Algo, her: bool, steps: u64) -> AlgoConfig {
     AlgoConfig::resolve(rl::config::PAPER_CODE, algo, her, &o).expect("config")
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 fn success_after<E: gym::GoalEnv>(env: E, config: AlgoConfig, seed: u64) -> f32 {
     let steps = config.total_timesteps;
     let mut trainer = Trainer::new(env, config, seed, &device()).expect("trainer");
@@ -35,6 +43,8 @@ fn success_after<E: gym::GoalEnv>(env: E, config: AlgoConfig, seed: u64) -> f32 
     trainer.stats().success_rate
 }
 
+// Native only: 18,000 training steps (see the module's doc).
+#[cfg(not(target_arch = "wasm32"))]
 #[test]
 fn every_algorithm_learns_point_reach() {
     let rates: Vec<(Algo, f32)> = [Algo::Td3, Algo::Ddpg, Algo::Sac]
@@ -55,6 +65,7 @@ fn every_algorithm_learns_point_reach() {
 }
 
 /// Share of `episodes` greedy episodes (deterministic actions, no noise) that succeed.
+#[cfg(not(target_arch = "wasm32"))]
 fn greedy_success<E: gym::GoalEnv>(trainer: &Trainer<E>, mut env: E, episodes: u64) -> f32 {
     let layout = trainer.layout().clone();
     let mut rng = rand::rngs::Xoshiro256PlusPlus::from_seed_u64(0);
@@ -77,6 +88,8 @@ fn greedy_success<E: gym::GoalEnv>(trainer: &Trainer<E>, mut env: E, episodes: u
     successes as f32 / episodes as f32
 }
 
+// Native only: 40,000 training steps (see the module's doc).
+#[cfg(not(target_arch = "wasm32"))]
 #[test]
 fn her_solves_bit_flipping_that_plain_td3_cannot() {
     // 7 bits, 10,000 steps: relabelling makes the sparse reward dense enough; without it a
@@ -151,7 +164,7 @@ impl FromSeedU64 for rand::rngs::Xoshiro256PlusPlus {
     }
 }
 
-#[test]
+#[wasm_bindgen_test(unsupported = test)]
 fn the_same_seed_gives_identical_actions_and_losses() {
     for (algo, her) in [(Algo::Td3, false), (Algo::Sac, true), (Algo::Ddpg, false)] {
         let a = trace(algo, her, 5, 400);
@@ -168,7 +181,7 @@ fn the_same_seed_gives_identical_actions_and_losses() {
     }
 }
 
-#[test]
+#[wasm_bindgen_test(unsupported = test)]
 fn a_checkpoint_restores_the_run_exactly() {
     for (algo, her) in [(Algo::Td3, true), (Algo::Sac, false)] {
         let config = small(algo, her, 900);
@@ -199,7 +212,7 @@ fn a_checkpoint_restores_the_run_exactly() {
     }
 }
 
-#[test]
+#[wasm_bindgen_test(unsupported = test)]
 fn a_nan_loss_stops_before_any_update() {
     let config = small(Algo::Td3, false, 1000);
     let mut rng = rand::rngs::Xoshiro256PlusPlus::from_seed_u64(1);
@@ -221,7 +234,7 @@ fn a_nan_loss_stops_before_any_update() {
     assert_eq!(agent.act(&[0.1; 6], true, &mut rng).expect("act"), before);
 }
 
-#[test]
+#[wasm_bindgen_test(unsupported = test)]
 fn polyak_moves_the_targets_toward_the_online_networks() {
     use burn::module::Module;
     let config = small(Algo::Td3, false, 1000);
