@@ -1,5 +1,6 @@
 //! reachlab's developer commands. Run `cargo xtask help`.
 
+mod arrows;
 mod robots;
 mod test;
 mod tools;
@@ -13,8 +14,11 @@ const HELP: &str = "\
 cargo xtask <command>
 
   test [--no-install]
-                  run every test (native, wasm in Node, wasm in headless Chromium, the
-                  playground end to end on WebGL2 and WebGPU); installs missing tools first
+                  run every test (the dependency arrows, native, wasm in Node, wasm in headless
+                  Chromium, the playground end to end on WebGL2 and WebGPU); installs missing
+                  tools first
+  arrows          check that every crate depends only on the crates of ours that
+                  ARCHITECTURE.md (\"Allowed dependency arrows\") allows it
   setup           install what the tests need (wasm32 target, wasm-bindgen-cli, wasm-pack,
                   Chromium, lavapipe, npm packages)
   serve [--port N] [--no-install]
@@ -65,6 +69,7 @@ fn main() -> Result<()> {
             robots::generate(&from, &out)
         }
         "test" => test::run(&root(), &args[1..]),
+        "arrows" => arrows::run(&root()),
         "serve" => {
             let mut port = web::DEFAULT_PORT;
             let mut rest = args[1..].iter();
