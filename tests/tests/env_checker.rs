@@ -177,7 +177,8 @@ fn random_steps_keep_every_invariant() {
             );
             // compute_reward is the reward step returned.
             assert_eq!(
-                env.compute_reward(&o.achieved_goal, &o.desired_goal, Some(&step.info)),
+                env.compute_reward(&o.achieved_goal, &o.desired_goal, Some(&step.info))
+                    .expect("reward"),
                 step.reward
             );
             assert_eq!(step.info.is_success, step.terminated);

@@ -31,7 +31,9 @@ fn shipped_policies_load_and_reach_seeded_targets_on_this_target() {
         assert_eq!(parts.len(), 3, "{}: not <robot>/<env>/<algo>", s.dir);
         assert_eq!(descriptor.robot, parts[0], "{}", s.dir);
         assert_eq!(descriptor.env.as_str(), parts[1], "{}", s.dir);
-        assert_eq!(policy.meta().algo, parts[2], "{}", s.dir);
+        // `<algo>` or `<algo>-<variant>` (a recipe of our own beside the faithful one).
+        let algo = parts[2].split_once('-').map_or(parts[2], |(a, _)| a);
+        assert_eq!(policy.meta().algo, algo, "{}", s.dir);
         assert_eq!(env.descriptor(), descriptor, "{}", s.dir);
         let (episodes, mut successes) = (10u32, 0u32);
         for k in 0..episodes {

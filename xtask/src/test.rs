@@ -27,11 +27,13 @@ use crate::{arrows, tools, web};
 /// Crates whose tests also run as wasm in Node.
 pub const WASM_NODE_PACKAGES: &[&str] = &[
     "kinematics",
+    "geometry",
     "robots",
     "collision",
     "gym",
     "env",
     "policy",
+    "eval",
     "rl",
     "reachlab-tests",
 ];
@@ -42,6 +44,7 @@ pub const BROWSER_PACKAGES: &[&str] = &["render", "playground"];
 /// Installs what the tests need.
 pub fn setup(root: &Path) -> Result<()> {
     tools::debian(tools::BROWSER_PACKAGES)?;
+    tools::debian(tools::SLURM_PACKAGES)?;
     tools::lint_components()?;
     web::setup(root)?;
     tools::npm(&root.join("tests/e2e"))
@@ -87,6 +90,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         .args(["test", "--workspace"])
         .env("XDG_RUNTIME_DIR", &runtime_dir);
     require(&mut native, "REACHLAB_REQUIRE_ADAPTER");
+    require(&mut native, "REACHLAB_REQUIRE_SLURM");
     tools::run(native.current_dir(root))?;
 
     let mut wasm = Command::new("cargo");

@@ -121,6 +121,9 @@ pub const BROWSER_PACKAGES: &[&str] = &[
     "libvulkan1",
 ];
 
+/// A one-node Slurm for `crates/train/tests/slurm.rs` (the test configures and starts it).
+pub const SLURM_PACKAGES: &[&str] = &["slurm-wlm", "munge"];
+
 /// Debian's Chromium WebDriver (wasm-bindgen-test-runner's `CHROMEDRIVER`).
 pub const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
 

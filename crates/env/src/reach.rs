@@ -327,9 +327,12 @@ impl GoalEnv for ReachEnv {
         Ok(ReachEnv::step(self, action)?)
     }
 
-    fn compute_reward(&self, achieved: &[f32], desired: &[f32], _info: Option<&ReachInfo>) -> f32 {
-        // The learner's goals always have the declared length; a wrong one is a defect of the
-        // caller and gives NaN, which the learner's non-finite-loss guard stops on.
-        self.reward(achieved, desired).unwrap_or(f32::NAN)
+    fn compute_reward(
+        &self,
+        achieved: &[f32],
+        desired: &[f32],
+        _info: Option<&ReachInfo>,
+    ) -> Result<f32, GymError> {
+        Ok(self.reward(achieved, desired)?)
     }
 }

@@ -318,6 +318,11 @@ mod tests {
                 ..
             })
         ));
+        use gym::GoalEnv as _;
+        assert!(matches!(
+            env.compute_reward(&[0.0; 4], &[0.0; 3], None),
+            Err(gym::GymError::Env(_))
+        ));
         // The reward is the episode obstacle's: recomputed with another obstacle it differs.
         let a = [0.3, 0.0, 0.2];
         let d = [0.3, 0.1, 0.1];

@@ -183,7 +183,15 @@ pub trait GoalEnv {
     /// arguments and the task's constants (never of the episode's state), so that HER can
     /// relabel. `info` is the step's info where the caller has it (relabelled samples pass
     /// `None`).
-    fn compute_reward(&self, achieved: &[f32], desired: &[f32], info: Option<&Self::Info>) -> f32;
+    ///
+    /// # Errors
+    /// Goals of the wrong length (an environment-specific error).
+    fn compute_reward(
+        &self,
+        achieved: &[f32],
+        desired: &[f32],
+        info: Option<&Self::Info>,
+    ) -> Result<f32, GymError>;
 
     /// [`GoalEnv::compute_reward`] over a batch of goals laid out back to back
     /// (`achieved.len() == desired.len() == out.len() * goal_dim`, `goal_dim ≥ 1`); the goal
@@ -213,7 +221,7 @@ pub trait GoalEnv {
             .zip(desired.chunks_exact(goal_dim))
             .zip(out.iter_mut())
         {
-            *r = self.compute_reward(a, d, None);
+            *r = self.compute_reward(a, d, None)?;
         }
         Ok(())
     }
@@ -285,12 +293,17 @@ mod tests {
         fn step(&mut self, _action: &[f32]) -> Result<Step<NoInfo>, GymError> {
             Err(GymError::NeedsReset)
         }
-        fn compute_reward(&self, achieved: &[f32], desired: &[f32], _info: Option<&NoInfo>) -> f32 {
-            -achieved
+        fn compute_reward(
+            &self,
+            achieved: &[f32],
+            desired: &[f32],
+            _info: Option<&NoInfo>,
+        ) -> Result<f32, GymError> {
+            Ok(-achieved
                 .iter()
                 .zip(desired)
                 .map(|(a, d)| (a - d).abs())
-                .sum::<f32>()
+                .sum::<f32>())
         }
     }
 

@@ -282,16 +282,39 @@ impl ReplayBuffer {
         reward: &dyn Fn(&[f32], &[f32]) -> f32,
         batch: &mut Batch,
     ) -> bool {
+        match self.try_sample(
+            size,
+            rng,
+            &|a, d| Ok::<f32, core::convert::Infallible>(reward(a, d)),
+            batch,
+        ) {
+            Ok(sampled) => sampled,
+            Err(never) => match never {},
+        }
+    }
+
+    /// [`ReplayBuffer::sample`] with a reward that can refuse (an environment's
+    /// `compute_reward`); its first error stops the batch and is returned.
+    ///
+    /// # Errors
+    /// The reward's error.
+    pub fn try_sample<E>(
+        &self,
+        size: usize,
+        rng: &mut impl Rng,
+        reward: &impl Fn(&[f32], &[f32]) -> Result<f32, E>,
+        batch: &mut Batch,
+    ) -> Result<bool, E> {
         batch.clear();
         if !self.can_sample() {
-            return false;
+            return Ok(false);
         }
         let Some(h) = &self.her else {
             for _ in 0..size {
                 let s = self.draw_slot(rng);
                 self.push_row(s, batch);
             }
-            return true;
+            return Ok(true);
         };
         let virtual_rows = (h.config.her_ratio() * size as f64) as usize;
         let (g, o) = (h.goal_dim, self.obs_dim);
@@ -316,9 +339,9 @@ impl ReplayBuffer {
             batch.obs[base + g..base + 2 * g].copy_from_slice(goal);
             batch.next_obs[base + g..base + 2 * g].copy_from_slice(goal);
             let next_achieved = &batch.next_obs[base..base + g];
-            batch.rewards[row] = reward(next_achieved, goal);
+            batch.rewards[row] = reward(next_achieved, goal)?;
         }
-        true
+        Ok(true)
     }
 }
 
@@ -516,6 +539,19 @@ mod tests {
         assert!(b.sample(200, &mut rng, &|_, _| 0.0, &mut batch));
         // Row values 1.0 come from the truncated slot, 0.0 from the terminated one.
         assert!(batch.not_done.contains(&1.0) && batch.not_done.contains(&0.0));
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn a_reward_that_refuses_stops_the_batch_with_its_error() {
+        let mut b = ReplayBuffer::with_her(1000, 2, 1, 1, her(GoalSelection::Future));
+        fill(&mut b, 5, 6);
+        let mut batch = Batch::default();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let refuse = |_: &[f32], _: &[f32]| Err::<f32, &str>("bad goal");
+        assert_eq!(
+            b.try_sample(64, &mut rng, &refuse, &mut batch),
+            Err("bad goal")
+        );
     }
 
     #[wasm_bindgen_test(unsupported = test)]

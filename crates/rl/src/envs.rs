@@ -132,8 +132,13 @@ impl GoalEnv for PointReach {
         })
     }
 
-    fn compute_reward(&self, achieved: &[f32], desired: &[f32], _info: Option<&SimpleInfo>) -> f32 {
-        -Self::distance(achieved, desired)
+    fn compute_reward(
+        &self,
+        achieved: &[f32],
+        desired: &[f32],
+        _info: Option<&SimpleInfo>,
+    ) -> Result<f32, GymError> {
+        Ok(-Self::distance(achieved, desired))
     }
 }
 
@@ -228,7 +233,12 @@ impl GoalEnv for BitFlipping {
         })
     }
 
-    fn compute_reward(&self, achieved: &[f32], desired: &[f32], _info: Option<&SimpleInfo>) -> f32 {
-        if achieved == desired { 0.0 } else { -1.0 }
+    fn compute_reward(
+        &self,
+        achieved: &[f32],
+        desired: &[f32],
+        _info: Option<&SimpleInfo>,
+    ) -> Result<f32, GymError> {
+        Ok(if achieved == desired { 0.0 } else { -1.0 })
     }
 }

@@ -241,12 +241,12 @@ impl<E: GoalEnv> Trainer<E> {
                 let env = &self.env;
                 let reward =
                     |achieved: &[f32], desired: &[f32]| env.compute_reward(achieved, desired, None);
-                if !self.buffer.sample(
+                if !self.buffer.try_sample(
                     self.config.batch_size,
                     &mut self.rng,
                     &reward,
                     &mut self.batch,
-                ) {
+                )? {
                     break;
                 }
                 outcome.losses = Some(self.agent.update(&self.batch, &mut self.rng)?);

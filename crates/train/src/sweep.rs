@@ -61,6 +61,9 @@ struct RawEntry {
     role: Role,
     /// Why the entry exists (printed in the tables).
     note: Option<String>,
+    /// Continue another entry's finished run (its folder name, same robot, env and seed) to this
+    /// entry's longer step budget, instead of training from scratch.
+    from: Option<String>,
     #[serde(default)]
     env_options: Option<EnvOptions>,
     #[serde(default)]
@@ -92,6 +95,8 @@ pub struct Entry {
     pub variant: Option<String>,
     /// Why the entry exists.
     pub note: Option<String>,
+    /// The run this one continues (its run name), if any.
+    pub from: Option<String>,
 }
 
 impl Entry {
@@ -182,7 +187,43 @@ impl Manifest {
                 role: e.role,
                 variant: e.variant,
                 note: e.note,
+                from: e.from,
             });
+        }
+        // `from` names an earlier entry of the same robot, env and seed with fewer steps and the
+        // same learning settings.
+        for i in 0..entries.len() {
+            let Some(folder) = entries[i].from.clone() else {
+                continue;
+            };
+            let me = &entries[i];
+            let base = entries[..i].iter().find(|b| {
+                b.folder == folder
+                    && b.settings.robot == me.settings.robot
+                    && b.settings.env == me.settings.env
+                    && b.settings.seed == me.settings.seed
+            });
+            let Some(base) = base else {
+                bail!(
+                    "run {i}: from = `{folder}` names no earlier run of {} {} seed {}",
+                    me.settings.robot,
+                    me.settings.env,
+                    me.settings.seed
+                );
+            };
+            let strip = |s: &RunSettings| {
+                let mut s = s.clone();
+                s.overrides.remove("total_timesteps");
+                s
+            };
+            if strip(&base.settings) != strip(&me.settings) || base.steps >= me.steps {
+                bail!(
+                    "run {i}: continuing run {} needs the same settings and more steps",
+                    base.index
+                );
+            }
+            let name = base.run_name();
+            entries[i].from = Some(name);
         }
         for (i, a) in entries.iter().enumerate() {
             if let Some(b) = entries[..i].iter().find(|b| b.run_name() == a.run_name()) {
@@ -363,9 +404,38 @@ pub fn run_index(manifest: &Manifest, index: usize, dirs: &SweepDirs, quiet: boo
         return Ok(());
     }
     let _lock = Lock::take(&dir)?;
+    if let Some(from) = &entry.from
+        && !dir.join("run.toml").is_file()
+    {
+        let base_dir = dirs.runs.join(from);
+        if !base_dir.join("summary.json").is_file() {
+            // The run to continue was exported elsewhere (or is unfinished here): train it in
+            // its own directory first (the trainer is deterministic by seed).
+            let base = manifest
+                .entries
+                .iter()
+                .find(|b| &b.run_name() == from)
+                .with_context(|| format!("run {index}: no entry `{from}` to continue"))?;
+            let _base_lock = Lock::take(&base_dir)?;
+            let resume = base_dir.join("latest").is_file();
+            println!("run {index}: first training {from}, which it continues");
+            crate::run::train(
+                &base.settings,
+                &base_dir,
+                &TrainOptions {
+                    resume,
+                    force: !resume && base_dir.join("run.toml").is_file(),
+                    checkpoint_every: 10_000,
+                    quiet,
+                },
+            )?;
+        }
+        continue_from(&base_dir, &dir)?;
+    }
     let status1 = status(entry, dirs);
     if matches!(status1, Status::New | Status::Partial) {
         let resume = dir.join("latest").is_file();
+        // (A continued run's copied run.toml holds the shorter budget; resuming records ours.)
         println!(
             "run {index} ({}): {}",
             entry.run_name(),
@@ -387,6 +457,7 @@ pub fn run_index(manifest: &Manifest, index: usize, dirs: &SweepDirs, quiet: boo
         Role::Ship => {
             let out = entry.policy_dir(&dirs.pretrained);
             crate::export(&dir, &out, 100, 1000)?;
+            record_sweep(&out, entry)?;
             println!("run {index}: exported to {}", out.display());
         }
         Role::Spread => {
@@ -400,6 +471,50 @@ pub fn run_index(manifest: &Manifest, index: usize, dirs: &SweepDirs, quiet: boo
         }
     }
     write_aggregate(manifest, dirs)?;
+    Ok(())
+}
+
+/// Records in an exported `policy.json` which sweep entry made it (the command that reproduces
+/// it, a continued run's base included).
+fn record_sweep(out: &Path, entry: &Entry) -> Result<()> {
+    let path = out.join("policy.json");
+    let mut meta: serde_json::Value = serde_json::from_str(&fs::read_to_string(&path)?)?;
+    meta["recipe"]["sweep"] = serde_json::json!({
+        "manifest": "pretrained/zoo.toml",
+        "index": entry.index,
+        "run": entry.run_name(),
+        "continues": entry.from,
+        "variant": entry.variant,
+        "note": entry.note,
+        "command": format!(
+            "cargo run -p train --release -- sweep pretrained/zoo.toml --index {}",
+            entry.index
+        ),
+    });
+    write_atomic(&path, serde_json::to_string_pretty(&meta)?.as_bytes())
+}
+
+/// Starts `dir` as a copy of the finished run `from` (its settings, log and last checkpoint), to
+/// be resumed with a longer step budget.
+fn continue_from(from: &Path, dir: &Path) -> Result<()> {
+    if !from.join("summary.json").is_file() {
+        bail!(
+            "{} is not finished yet: the run that continues it must wait",
+            from.display()
+        );
+    }
+    let latest = fs::read_to_string(from.join("latest"))
+        .with_context(|| format!("{} has no checkpoint", from.display()))?;
+    let checkpoint = latest.trim();
+    fs::create_dir_all(dir.join(checkpoint))?;
+    for entry in fs::read_dir(from.join(checkpoint))? {
+        let entry = entry?;
+        fs::copy(entry.path(), dir.join(checkpoint).join(entry.file_name()))?;
+    }
+    for file in ["progress.csv", "latest", "run.toml"] {
+        fs::copy(from.join(file), dir.join(file))
+            .with_context(|| format!("copying {file} of {}", from.display()))?;
+    }
     Ok(())
 }
 
@@ -658,6 +773,27 @@ mod tests {
             m.entries[0].settings.algo_config().unwrap().total_timesteps,
             300
         );
+    }
+
+    #[test]
+    fn a_continuation_names_an_earlier_run_with_fewer_steps() {
+        let base = "[[run]]\nrobot='ur3'\nenv='e2'\nalgo='ddpg'\n";
+        let ok = format!(
+            "{base}[[run]]\nrobot='ur3'\nenv='e2'\nalgo='ddpg'\nvariant='200k'\nsteps=200000\nfrom='ddpg'\n"
+        );
+        let m = Manifest::parse(&ok).unwrap();
+        assert_eq!(m.entries[1].from.as_deref(), Some("ur3__e2__ddpg__0"));
+        assert_eq!(m.entries[1].run_name(), "ur3__e2__ddpg-200k__0");
+        let fewer = format!(
+            "{base}[[run]]\nrobot='ur3'\nenv='e2'\nalgo='ddpg'\nvariant='50k'\nsteps=50000\nfrom='ddpg'\n"
+        );
+        assert!(Manifest::parse(&fewer).is_err());
+        let other = format!(
+            "{base}[[run]]\nrobot='ur3'\nenv='e2'\nalgo='ddpg'\nvariant='x'\nsteps=200000\nfrom='ddpg'\noverrides={{learning_rate=1e-4}}\n"
+        );
+        assert!(Manifest::parse(&other).is_err());
+        let missing = "[[run]]\nrobot='ur3'\nenv='e2'\nalgo='ddpg'\nsteps=200000\nfrom='td3'\n";
+        assert!(Manifest::parse(missing).is_err());
     }
 
     #[test]

@@ -41,8 +41,11 @@ pub struct CurveCheck {
     pub computed: LogMetrics,
     /// What the paper printed.
     pub printed: LogRowPrinted,
-    /// Every figure agrees to within one unit of its last printed digit.
+    /// Every figure agrees to within one unit of its last printed digit, known misprints
+    /// ([`paper::MISPRINTS`]) aside.
     pub agrees: bool,
+    /// Known misprints in this row.
+    pub misprints: Vec<&'static str>,
     /// Every figure equals the printed one after truncation to its digits.
     pub exact: bool,
 }
@@ -69,16 +72,29 @@ pub fn check_paper_curves(dir: &Path) -> Result<Vec<CurveCheck>> {
         let Some(p) = paper::log_row(env, algo, robot) else {
             continue;
         };
+        let key = format!("{env}__{algo}__{robot}");
+        let misprints: Vec<&str> = paper::MISPRINTS
+            .iter()
+            .filter(|(k, _, _)| *k == key)
+            .map(|(_, f, _)| *f)
+            .collect();
         let figures = [
-            (m.max_success_rate, p.max_success_rate),
-            (m.percentage_successful_targets, p.percentage),
-            (m.mean_reward.unwrap_or(f64::NAN), p.reward),
-            (m.mean_episode_length.unwrap_or(f64::NAN), p.length),
+            ("max_success_rate", m.max_success_rate, p.max_success_rate),
+            ("percentage", m.percentage_successful_targets, p.percentage),
+            ("reward", m.mean_reward.unwrap_or(f64::NAN), p.reward),
+            (
+                "length",
+                m.mean_episode_length.unwrap_or(f64::NAN),
+                p.length,
+            ),
         ];
         out.push(CurveCheck {
-            key: format!("{env}__{algo}__{robot}"),
-            agrees: figures.iter().all(|(x, p)| p.agrees(*x)),
-            exact: figures.iter().all(|(x, p)| truncates_to(*x, p)),
+            agrees: figures
+                .iter()
+                .all(|(name, x, p)| misprints.contains(name) || p.agrees(*x)),
+            exact: figures.iter().all(|(_, x, p)| truncates_to(*x, p)),
+            misprints,
+            key,
             computed: m,
             printed: p,
         });
@@ -94,7 +110,6 @@ struct Ours {
     eval1000: Option<Value>,
     interval: Option<Value>,
     seeds: Vec<(u64, Value)>,
-    seed: Option<u64>,
 }
 
 fn read_ours(dir: &Path) -> Option<Ours> {
@@ -121,7 +136,6 @@ fn read_ours(dir: &Path) -> Option<Ours> {
         eval1000: some(&ev["random_targets_wide"]["metrics"]),
         interval: some(&ev["random_targets"]["interval95"]),
         seeds,
-        seed: meta["recipe"]["seed"].as_u64(),
     })
 }
 
@@ -447,10 +461,15 @@ pub fn render(pretrained: &Path, reference: Option<&Path>) -> Result<(String, Su
                  gives its printed Tables 1–4: {agree} of {} rows agree with every printed figure to\n\
                  within one unit of the last digit, {exact} equal them after truncation to the printed\n\
                  digits (the paper truncates; a few of its last digits differ by one from its own\n\
-                 logs).\n\n\
+                 logs). Known misprints: {misprints}.\n\n\
                  | curve | max success (computed / printed) | % successful targets | mean reward | mean length | agrees |\n\
                  |---|---|---|---|---|---|",
-                checks.len()
+                checks.len(),
+                misprints = paper::MISPRINTS
+                    .iter()
+                    .map(|(k, f, why)| format!("{k} {f} ({why})"))
+                    .collect::<Vec<_>>()
+                    .join("; ")
             )?;
             for c in &checks {
                 writeln!(
