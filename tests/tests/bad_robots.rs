@@ -199,3 +199,71 @@ fn the_six_robots_load_with_both_environments() {
         Err(SpecError::UnknownRobot { id }) if id == "kuka"
     ));
 }
+
+/// The ur3's own spec with `extra` appended.
+fn ur3_spec_with(extra: &str) -> String {
+    let (_, spec) = robots::builtin_files("ur3").expect("ur3");
+    format!("{spec}\n{extra}")
+}
+
+/// An environment is a table of the spec, named by its key: a third one is data, not code.
+#[wasm_bindgen_test(unsupported = test)]
+fn a_spec_may_define_more_environments_than_the_papers_two() {
+    let package = robots::builtin("ur3").expect("ur3");
+    let e2 = package.spec.env(EnvId::E2).expect("e2");
+    let (urdf, _) = robots::builtin_files("ur3").expect("ur3");
+    let home: Vec<String> = package
+        .robot
+        .joints()
+        .iter()
+        .zip(&e2.home)
+        .map(|(j, v)| format!("{} = {v:?}", j.name()))
+        .collect();
+    let extra = format!(
+        "[e3_wide]\nmax_episode_steps = 50\ndistance_threshold = 0.02\nhome = {{ {} }}\n\
+         search_box = {{ min = {:?}, max = {:?} }}\ntarget_box = {{ min = {:?}, max = {:?} }}\n\
+         obstacle = {{ centre = [0.3, 0.0, 0.2], radius = 0.05, aabb_size = [0.1, 0.1, 0.1] }}\n",
+        home.join(", "),
+        e2.search_box.min.to_array(),
+        e2.search_box.max.to_array(),
+        e2.target_box.min.to_array(),
+        e2.target_box.max.to_array(),
+    );
+    let spec = ur3_spec_with(&extra);
+    let loaded = RobotPackage::from_strs(urdf, &spec).expect("a third environment loads");
+    let id: EnvId = "E3_wide".parse().expect("a well-formed name");
+    assert_eq!(id.as_str(), "e3_wide");
+    let e3 = loaded.spec.env(id).expect("e3_wide");
+    assert_eq!(e3.max_episode_steps, 50);
+    assert_eq!(e3.obstacle.expect("obstacle").radius, 0.05);
+    let names: Vec<&str> = loaded.spec.envs().iter().map(|e| e.id.as_str()).collect();
+    assert_eq!(names, ["e1", "e2", "e3_wide"]);
+    // Asking for one it lacks names the ones it has.
+    let e = package
+        .spec
+        .env("e9".parse().expect("name"))
+        .expect_err("no e9");
+    assert!(
+        matches!(&e, SpecError::MissingEnv { known, .. } if known == "e1, e2"),
+        "{e:?}"
+    );
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn an_environment_table_with_a_bad_name_or_shape_is_refused() {
+    for bad in ["", "1e", "e-1", "e 1", "a_name_much_too_long"] {
+        let e = bad.parse::<EnvId>().expect_err(bad);
+        assert!(matches!(e, SpecError::InvalidValue { .. }), "{bad}: {e:?}");
+    }
+    let e = spec_error(&ur3_spec_with("[\"e-3\"]\nmax_episode_steps = 50\n"));
+    assert!(
+        matches!(&e, SpecError::InvalidValue { field, .. } if field.contains("e-3")),
+        "{e:?}"
+    );
+    // A misspelt table is an environment with missing fields, named in the message.
+    let e = spec_error(&ur3_spec_with("[colision]\nself_pairs = []\n"));
+    assert!(
+        matches!(&e, SpecError::Toml { message } if message.contains("[colision]")),
+        "{e:?}"
+    );
+}

@@ -191,7 +191,7 @@ mod tests {
         assert_eq!(c.ik.slerp, SlerpMode::ShortestPath);
         assert!(c.swept_collision_check && !c.keep_state_on_rejection);
         for bad in [
-            serde_json::json!({"robot": "ur3", "env": "e9"}),
+            serde_json::json!({"robot": "ur3", "env": "e-9"}),
             serde_json::json!({"robot": "ur3", "env": "e1", "options": {"profile": "cubic"}}),
             serde_json::json!({"robot": "ur3", "env": "e1", "options": {"colour": 1}}),
             serde_json::json!({"env": "e1"}),
@@ -201,6 +201,11 @@ mod tests {
                 Err(EnvError::InvalidDescriptor { .. })
             ));
         }
+        // A well-formed name the robot's spec lacks is refused when the env is built.
+        let e9 =
+            EnvDescriptor::from_json(&serde_json::json!({"robot": "ur3", "env": "e9"})).unwrap();
+        let err = e9.build().map(drop).unwrap_err();
+        assert!(err.to_string().contains("e9"), "{err}");
         let mut zero = EnvDescriptor::paper("ur3", EnvId::E1);
         zero.options.action_step_factor = 0.0;
         assert!(matches!(zero.build(), Err(EnvError::InvalidConfig { .. })));

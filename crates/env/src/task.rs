@@ -352,4 +352,30 @@ mod tests {
         e1.reset(Some(3)).unwrap();
         assert!(e1.obstacle().is_none() && e1.task().obstacle_rule().is_none());
     }
+
+    /// A third environment is a table of the robot's spec: the env takes its obstacle and
+    /// episode length from that data, with no code naming it.
+    #[wasm_bindgen_test(unsupported = test)]
+    fn an_environment_defined_only_in_the_spec_runs() {
+        let (urdf, spec) = robots::builtin_files("ur3").unwrap();
+        let extra = spec
+            .split("[e2")
+            .skip(1)
+            .map(|part| format!("[e7{part}"))
+            .collect::<String>()
+            .replace("max_episode_steps = 100", "max_episode_steps = 3");
+        let package = robots::RobotPackage::from_strs(urdf, &format!("{spec}\n{extra}")).unwrap();
+        let id: EnvId = "e7".parse().unwrap();
+        let mut env = ReachEnv::new(package, ReachConfig::paper(id)).unwrap();
+        assert_eq!(env.max_episode_steps(), 3);
+        env.reset(Some(1)).unwrap();
+        assert!(env.obstacle().is_some());
+        assert_eq!(env.descriptor().env, id);
+        let mut steps = 0;
+        while !env.is_done() {
+            env.step(&[0.0, 0.0, 0.0]).unwrap();
+            steps += 1;
+        }
+        assert_eq!(steps, 3);
+    }
 }

@@ -30,14 +30,16 @@ pub enum SpecError {
         /// The id asked for.
         id: String,
     },
-    /// The spec defines neither `e1` nor `e2`.
-    #[error("the reach spec defines no environment (e1 or e2)")]
+    /// The spec defines no environment table.
+    #[error("the reach spec defines no environment (a table such as [e1])")]
     NoEnvironment,
     /// The spec lacks the environment asked for.
-    #[error("the reach spec has no environment `{env}`")]
+    #[error("the reach spec has no environment `{env}` (it defines: {known})")]
     MissingEnv {
         /// The environment.
         env: EnvId,
+        /// The environments it defines, comma-separated.
+        known: String,
     },
     /// A home names a joint the robot does not have.
     #[error("{env}.home names joint `{joint}`, which the robot does not have")]
@@ -113,22 +115,84 @@ pub enum SpecError {
     },
 }
 
-/// The paper's two environments.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum EnvId {
-    /// No obstacle (the original mode "Default").
-    E1,
-    /// One static obstacle (the original mode "Collision-Free").
-    E2,
+/// The name of an environment of a reach spec: the TOML table it is defined in (`[e1]`, `[e2]`,
+/// any other). Which environment behaves how is the data of its table (boxes, home, an optional
+/// obstacle), not a branch on this name, so a new environment (E3, a derived spec) is a new
+/// table. A lowercase ASCII letter, then letters, digits or `_`, at most [`EnvId::MAX_LEN`]
+/// bytes; stored inline so that it stays `Copy` in configs and errors.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub struct EnvId {
+    len: u8,
+    bytes: [u8; EnvId::MAX_LEN],
 }
 
 impl EnvId {
-    /// `"e1"` or `"e2"`.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            EnvId::E1 => "e1",
-            EnvId::E2 => "e2",
+    /// The longest name, in bytes.
+    pub const MAX_LEN: usize = 15;
+    /// The paper's E1: no obstacle (the original mode "Default").
+    pub const E1: EnvId = EnvId::from_valid("e1");
+    /// The paper's E2: one static obstacle (the original mode "Collision-Free").
+    pub const E2: EnvId = EnvId::from_valid("e2");
+
+    /// `name` as an id, for names known to be valid (the constants above).
+    const fn from_valid(name: &str) -> EnvId {
+        let src = name.as_bytes();
+        let mut bytes = [0u8; EnvId::MAX_LEN];
+        let mut i = 0;
+        while i < src.len() && i < EnvId::MAX_LEN {
+            bytes[i] = src[i];
+            i += 1;
         }
+        EnvId {
+            len: i as u8,
+            bytes,
+        }
+    }
+
+    /// Checks and stores `name` (case-insensitive: stored in lowercase).
+    ///
+    /// # Errors
+    /// [`SpecError::InvalidValue`] for an empty, too long or badly formed name.
+    pub fn new(name: &str) -> Result<EnvId, SpecError> {
+        let lower = name.to_ascii_lowercase();
+        let b = lower.as_bytes();
+        let well_formed = !b.is_empty()
+            && b.len() <= EnvId::MAX_LEN
+            && b[0].is_ascii_lowercase()
+            && b.iter()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || *c == b'_');
+        if !well_formed {
+            return Err(SpecError::InvalidValue {
+                field: format!("environment `{name}`"),
+                reason: "an environment is named by a letter, then letters, digits or `_` \
+                         (at most 15), e.g. e1 or e2",
+            });
+        }
+        Ok(EnvId::from_valid(&lower))
+    }
+
+    /// The name: `"e1"`, `"e2"`, ….
+    pub fn as_str(&self) -> &str {
+        // Always ASCII (checked on construction); the fallback is unreachable.
+        core::str::from_utf8(&self.bytes[..usize::from(self.len)]).unwrap_or("")
+    }
+}
+
+impl PartialOrd for EnvId {
+    fn partial_cmp(&self, other: &Self) -> Option<core::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for EnvId {
+    fn cmp(&self, other: &Self) -> core::cmp::Ordering {
+        self.as_str().cmp(other.as_str())
+    }
+}
+
+impl fmt::Debug for EnvId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "EnvId({:?})", self.as_str())
     }
 }
 
@@ -154,14 +218,7 @@ impl<'de> Deserialize<'de> for EnvId {
 impl FromStr for EnvId {
     type Err = SpecError;
     fn from_str(s: &str) -> Result<Self, SpecError> {
-        match s.to_ascii_lowercase().as_str() {
-            "e1" => Ok(EnvId::E1),
-            "e2" => Ok(EnvId::E2),
-            _ => Err(SpecError::InvalidValue {
-                field: format!("environment `{s}`"),
-                reason: "expected e1 or e2",
-            }),
-        }
+        EnvId::new(s)
     }
 }
 
@@ -209,7 +266,15 @@ impl ReachSpec {
         self.envs
             .iter()
             .find(|e| e.id == id)
-            .ok_or(SpecError::MissingEnv { env: id })
+            .ok_or_else(|| SpecError::MissingEnv {
+                env: id,
+                known: self
+                    .envs
+                    .iter()
+                    .map(|e| e.id.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
     }
 
     /// Every environment defined.
@@ -223,9 +288,32 @@ impl ReachSpec {
     /// # Errors
     /// A [`SpecError`] naming the problem.
     pub fn from_toml(text: &str, robot: &Robot) -> Result<(Self, Option<DAffine3>), SpecError> {
-        let raw: RawSpec = toml::from_str(text).map_err(|e| SpecError::Toml {
+        let toml_error = |e: toml::de::Error| SpecError::Toml {
             message: e.to_string(),
-        })?;
+        };
+        let mut table: toml::Table = toml::from_str(text).map_err(toml_error)?;
+        // Every top-level table but `[collision]` is an environment, named by its key.
+        let env_keys: Vec<String> = table
+            .iter()
+            .filter(|(k, v)| v.is_table() && k.as_str() != "collision")
+            .map(|(k, _)| k.clone())
+            .collect();
+        let mut raw_envs = Vec::with_capacity(env_keys.len());
+        for key in env_keys {
+            let id = EnvId::new(&key)?;
+            let Some(value) = table.remove(&key) else {
+                continue;
+            };
+            let raw_env: RawEnv =
+                value
+                    .try_into()
+                    .map_err(|e: toml::de::Error| SpecError::Toml {
+                        message: format!("[{key}]: {e}"),
+                    })?;
+            raw_envs.push((id, raw_env));
+        }
+        raw_envs.sort_by_key(|(id, _)| *id);
+        let raw: RawSpec = toml::Value::Table(table).try_into().map_err(toml_error)?;
         let base = raw
             .base_transform
             .as_ref()
@@ -250,10 +338,8 @@ impl ReachSpec {
             self_pair_names.push((a.clone(), b.clone()));
         }
         let mut envs = Vec::new();
-        for (id, raw_env) in [(EnvId::E1, &raw.e1), (EnvId::E2, &raw.e2)] {
-            if let Some(raw_env) = raw_env {
-                envs.push(env_spec(id, raw_env, robot)?);
-            }
+        for (id, raw_env) in &raw_envs {
+            envs.push(env_spec(*id, raw_env, robot)?);
         }
         if envs.is_empty() {
             return Err(SpecError::NoEnvironment);
@@ -282,10 +368,6 @@ struct RawSpec {
     base_transform: Option<Vec<Vec<f64>>>,
     #[serde(default)]
     collision: RawCollision,
-    #[serde(default)]
-    e1: Option<RawEnv>,
-    #[serde(default)]
-    e2: Option<RawEnv>,
 }
 
 #[derive(Debug, Default, Deserialize)]
