@@ -182,16 +182,33 @@ fn spec_naming_an_unknown_collider() {
 }
 
 #[wasm_bindgen_test(unsupported = test)]
-fn the_six_robots_load_with_both_environments() {
+fn the_six_robots_load_with_their_three_environments() {
     for id in robots::BUILTIN {
         let package = robots::builtin(id).unwrap_or_else(|e| panic!("{id}: {e}"));
         assert_eq!(package.spec.id, id);
-        for env in [EnvId::E1, EnvId::E2] {
+        for env in [EnvId::E1, EnvId::E2, EnvId::E3] {
             let spec = package.spec.env(env).expect("env");
             assert_eq!(spec.home.len(), package.robot.dof());
             assert!(spec.search_box.contains_box(&spec.target_box));
             assert_eq!(spec.obstacle.is_some(), env == EnvId::E2);
+            assert_eq!(spec.random_obstacle.is_some(), env == EnvId::E3);
         }
+        // E3 is E2 with the obstacle drawn every episode.
+        let (e2, e3) = (
+            package.spec.env(EnvId::E2).expect("e2"),
+            package.spec.env(EnvId::E3).expect("e3"),
+        );
+        assert_eq!(
+            (e2.home.clone(), e2.search_box, e2.target_box),
+            (e3.home.clone(), e3.search_box, e3.target_box)
+        );
+        let rule = e3.random_obstacle.expect("rule");
+        assert!(
+            rule.observed
+                && rule
+                    .region
+                    .contains(e2.obstacle.expect("e2 obstacle").centre)
+        );
         assert!(!package.spec.self_pairs.is_empty());
     }
     assert!(matches!(
@@ -237,14 +254,14 @@ fn a_spec_may_define_more_environments_than_the_papers_two() {
     assert_eq!(e3.max_episode_steps, 50);
     assert_eq!(e3.obstacle.expect("obstacle").radius, 0.05);
     let names: Vec<&str> = loaded.spec.envs().iter().map(|e| e.id.as_str()).collect();
-    assert_eq!(names, ["e1", "e2", "e3_wide"]);
+    assert_eq!(names, ["e1", "e2", "e3", "e3_wide"]);
     // Asking for one it lacks names the ones it has.
     let e = package
         .spec
         .env("e9".parse().expect("name"))
         .expect_err("no e9");
     assert!(
-        matches!(&e, SpecError::MissingEnv { known, .. } if known == "e1, e2"),
+        matches!(&e, SpecError::MissingEnv { known, .. } if known == "e1, e2, e3"),
         "{e:?}"
     );
 }

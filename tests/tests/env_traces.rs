@@ -259,6 +259,7 @@ fn open_loop_replay_matches_every_robot() {
                     velocity: previous.2,
                     desired,
                     obstacle_centre: env.obstacle().map(|o| o.centre.to_array()),
+                    obstacle_radius: env.obstacle().map(|o| o.radius),
                     elapsed_steps: t as u32,
                     done: false,
                 })

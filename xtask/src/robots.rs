@@ -538,7 +538,61 @@ fn robot_files(id: &str, r: &Value) -> Result<(String, String)> {
             );
         }
     }
+    e3_section(&mut s, &r["env"]["e2"], &joint_names)?;
     Ok((u, s))
+}
+
+/// E3, beyond the paper: E2's home, boxes and thresholds with an obstacle drawn every episode
+/// (and observed) instead of E2's fixed one. Its defaults come from E2's data: centres in the box
+/// spanned by E2's obstacle (placed by the paper between the home pose and the targets) and the
+/// target box, inside the search box; radii from 2 to 4 times E2's.
+fn e3_section(s: &mut String, e2: &Value, joint_names: &[String]) -> Result<()> {
+    let home = arr(&e2["home"])?;
+    let sb = &e2["search_box"];
+    let tb = &e2["target_box"];
+    let ob = &e2["obstacle"];
+    let (sb_min, sb_max) = (arr(&sb["min"])?, arr(&sb["max"])?);
+    let (tb_min, tb_max) = (arr(&tb["min"])?, arr(&tb["max"])?);
+    let centre = arr(&ob["centre"])?;
+    let r = f(&ob["sphere_radius"])?;
+    let region_min: Vec<f64> = (0..3)
+        .map(|i| centre[i].min(tb_min[i]).max(sb_min[i]))
+        .collect();
+    let region_max: Vec<f64> = (0..3)
+        .map(|i| centre[i].max(tb_max[i]).min(sb_max[i]))
+        .collect();
+    let _ = writeln!(
+        s,
+        "\n[e3]\n# E3 (beyond the paper): reach a random target past an obstacle placed at random every\n\
+         # episode and observed by the policy; E2's home, boxes and thresholds.\n\
+         max_episode_steps = {}\ndistance_threshold = {}",
+        e2["max_episode_steps"],
+        tnum(f(&e2["distance_threshold"])?)
+    );
+    let _ = writeln!(s, "\n[e3.home]");
+    for (name, value) in joint_names.iter().zip(&home) {
+        let _ = writeln!(s, "{name} = {}", tnum(*value));
+    }
+    let _ = writeln!(
+        s,
+        "\n[e3.search_box]\nmin = {}\nmax = {}\n\n[e3.target_box]\nmin = {}\nmax = {}",
+        list(&sb_min),
+        list(&sb_max),
+        list(&tb_min),
+        list(&tb_max)
+    );
+    let _ = writeln!(
+        s,
+        "\n# The obstacle of each episode: a sphere with its centre uniform in `region` (the box spanned\n\
+         # by E2's obstacle and the target box) and its radius uniform in `radius` (2 to 4 times E2's),\n\
+         # redrawn while it would overlap the target or the robot at home. Observed: the observation\n\
+         # gains its centre and radius.\n\
+         [e3.random_obstacle]\nregion = {{ min = {}, max = {} }}\nradius = {}\nobserved = true",
+        list(&region_min),
+        list(&region_max),
+        list(&[2.0 * r, 4.0 * r])
+    );
+    Ok(())
 }
 
 fn transpose(m: &M3) -> M3 {

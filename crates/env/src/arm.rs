@@ -205,6 +205,17 @@ impl Arm {
         self.last_move = None;
     }
 
+    /// Whether the robot at joints `q` overlaps `obstacle` (its colliders against the box).
+    ///
+    /// # Errors
+    /// `q` unusable for the robot.
+    pub fn overlaps(&mut self, q: &[f64], obstacle: &Aabb) -> Result<bool, EnvError> {
+        self.robot.frames_into(q, &mut self.frames)?;
+        self.model
+            .place_frames(&self.robot.base(), &self.frames, &mut self.placement)?;
+        Ok(self.model.obstacle_collision(&self.placement, obstacle)?)
+    }
+
     /// A step that commands nothing (the command left the search box): no motion, and the
     /// simulator is not stepped, so its reported velocity stays.
     pub fn stay(&mut self) {

@@ -61,6 +61,19 @@ pub enum EnvError {
     /// The environment has no obstacle to move (E1).
     #[error("this environment has no obstacle")]
     NoObstacle,
+    /// An obstacle a caller wants to place is unusable (a radius that is not positive and
+    /// finite, or a box that overlaps the robot where it stands).
+    #[error("invalid obstacle: {reason}")]
+    InvalidObstacle {
+        /// What is wrong.
+        reason: String,
+    },
+    /// No random obstacle clear of the target and the robot at home was drawn.
+    #[error("no obstacle clear of the target and the robot at home in {draws} draws")]
+    ObstaclePlacement {
+        /// Draws tried.
+        draws: u32,
+    },
     /// A state to restore is inconsistent with the robot.
     #[error("invalid state: {reason}")]
     InvalidState {

@@ -76,6 +76,8 @@ pub struct EnvState {
     pub desired: [f32; 3],
     /// The episode's obstacle centre (environments with an obstacle).
     pub obstacle_centre: Option<[f64; 3]>,
+    /// The episode's obstacle radius (it varies by episode in E3); `None` keeps the current one.
+    pub obstacle_radius: Option<f64>,
     /// Steps taken in this episode.
     pub elapsed_steps: u32,
     /// The episode has ended.

@@ -4,7 +4,7 @@ use kinematics::Robot;
 use kinematics::glam::DVec3;
 use robots::{EnvSpec, RobotPackage};
 
-use crate::arm::{Arm, Move};
+use crate::arm::{Arm, Move, f64x3};
 use crate::task::{GOAL_DIM, ReachTask};
 use crate::{
     Cause, CommandVerdict, EnvDescriptor, EnvError, EnvOptions, EnvState, ReachConfig, ReachInfo,
@@ -25,8 +25,13 @@ impl ReachEnv {
     ///
     /// # Errors
     /// The spec lacks the environment, the colliders are unsupported, or a setting is unusable.
-    pub fn new(package: RobotPackage, config: ReachConfig) -> Result<Self, EnvError> {
+    pub fn new(package: RobotPackage, mut config: ReachConfig) -> Result<Self, EnvError> {
         let spec = package.spec.env(config.env)?.clone();
+        // A random obstacle comes with swept checks (documented clamp): a step must not jump
+        // through it between two trajectory samples.
+        if spec.random_obstacle.is_some() {
+            config.swept_collision_check = true;
+        }
         if !(config.action_step_factor.is_finite() && config.action_step_factor > 0.0) {
             return Err(EnvError::InvalidConfig {
                 field: "action_step_factor",
@@ -147,6 +152,7 @@ impl ReachEnv {
             velocity: self.arm.velocity(),
             desired: self.task.target(),
             obstacle_centre: self.task.obstacle().map(|o| o.centre.to_array()),
+            obstacle_radius: self.task.obstacle().map(|o| o.radius),
             elapsed_steps: self.task.elapsed_steps(),
             done: self.task.is_done(),
         }
@@ -174,9 +180,17 @@ impl ReachEnv {
                 reason: "non-finite position, velocity or target".into(),
             });
         }
+        let radius_ok = state
+            .obstacle_radius
+            .is_none_or(|r| r.is_finite() && r > 0.0);
         let obstacle = match (self.task.obstacle(), state.obstacle_centre) {
-            (Some(o), Some(c)) if c.iter().all(|v| v.is_finite()) => {
-                Some(o.at(DVec3::from_array(c)))
+            (Some(o), Some(c)) if c.iter().all(|v| v.is_finite()) && radius_ok => {
+                let mut o = o.at(DVec3::from_array(c));
+                if let Some(r) = state.obstacle_radius {
+                    o.radius = r;
+                    o.aabb_size = crate::task::obstacle_box_size(r);
+                }
+                Some(o)
             }
             (None, None) => None,
             _ => {
@@ -202,13 +216,35 @@ impl ReachEnv {
         self.task.set_target(target)
     }
 
-    /// Moves the obstacle (E2). Its centre must lie inside the search box; it stays there in
-    /// later episodes.
+    /// Moves the obstacle (E2, E3), keeping its radius. See [`ReachEnv::set_obstacle`].
     ///
     /// # Errors
-    /// [`EnvError::NoObstacle`] in E1, [`EnvError::OutsideAllowedRegion`] outside the box.
+    /// As [`ReachEnv::set_obstacle`].
     pub fn set_obstacle_centre(&mut self, centre: [f64; 3]) -> Result<(), EnvError> {
-        self.task.set_obstacle_centre(centre)
+        self.set_obstacle(centre, None)
+    }
+
+    /// Places the obstacle: its centre inside the search box, a new radius where given. A fixed
+    /// obstacle (E2) stays there in later episodes; a random one (E3) is redrawn at the next
+    /// reset. An observed obstacle shows in the next observation ([`ReachEnv::observation`]).
+    ///
+    /// # Errors
+    /// [`EnvError::NoObstacle`] in E1, [`EnvError::OutsideAllowedRegion`] outside the box or
+    /// not finite, [`EnvError::InvalidObstacle`] for a radius that is not positive and finite or
+    /// an obstacle that would overlap the robot where it stands; the state is then unchanged.
+    pub fn set_obstacle(&mut self, centre: [f64; 3], radius: Option<f64>) -> Result<(), EnvError> {
+        let o = self.task.checked_obstacle(centre, radius)?;
+        let q = self.arm.joints().to_vec();
+        if self.arm.overlaps(&q, &o.aabb())? {
+            return Err(EnvError::InvalidObstacle {
+                reason: format!(
+                    "an obstacle of radius {} at {centre:?} overlaps the robot",
+                    o.radius
+                ),
+            });
+        }
+        self.task.place_obstacle(o);
+        Ok(())
     }
 
     fn info_after_reset(&self) -> ReachInfo {
@@ -230,7 +266,27 @@ impl ReachEnv {
     /// Only on a defect of the robot model.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<(GoalObs, ReachInfo), EnvError> {
         self.arm.go_to(&self.spec.home)?;
-        self.task.reset(seed);
+        // A random obstacle keeps clear of the tool and the whole robot at home.
+        let (arm, home) = (&mut self.arm, &self.spec.home);
+        let tool = f64x3(arm.achieved());
+        let margin = 2.0 * self.spec.distance_threshold;
+        let mut failure = None;
+        let mut clear = |o: &Obstacle| {
+            if !crate::task::sphere_clear_of(o, tool, margin) {
+                return false;
+            }
+            match arm.overlaps(home, &o.aabb()) {
+                Ok(overlaps) => !overlaps,
+                Err(e) => {
+                    failure.get_or_insert(e);
+                    true
+                }
+            }
+        };
+        self.task.reset(seed, &mut clear)?;
+        if let Some(e) = failure {
+            return Err(e);
+        }
         Ok((self.observation(), self.info_after_reset()))
     }
 
@@ -314,7 +370,7 @@ impl GoalEnv for ReachEnv {
             action: BoxSpace::uniform(3, -1.0, 1.0),
             // Declared as the paper's env declares them; values are not clipped (positions are
             // below 1 m, velocities far below 1 m/s).
-            observation: BoxSpace::uniform(6, -1.0, 1.0),
+            observation: BoxSpace::uniform(self.task.observation_dim(), -1.0, 1.0),
             goal: BoxSpace::uniform(GOAL_DIM, -1.0, 1.0),
         }
     }
@@ -334,5 +390,30 @@ impl GoalEnv for ReachEnv {
         _info: Option<&ReachInfo>,
     ) -> Result<f32, GymError> {
         Ok(self.reward(achieved, desired)?)
+    }
+
+    fn compute_reward_observed(
+        &self,
+        observation: &[f32],
+        achieved: &[f32],
+        desired: &[f32],
+    ) -> Result<f32, GymError> {
+        if !self.task.observes_obstacle() {
+            return Ok(self.reward(achieved, desired)?);
+        }
+        // The transition's own obstacle, as it was observed.
+        let obstacle = self.task.observed_obstacle(observation).ok_or_else(|| {
+            GymError::Env(format!(
+                "an observation of {} values carries no obstacle (expected {})",
+                observation.len(),
+                self.task.observation_dim()
+            ))
+        })?;
+        Ok(crate::reach_reward(
+            achieved,
+            desired,
+            Some(&obstacle),
+            self.task.threshold(),
+        )?)
     }
 }

@@ -5,7 +5,7 @@ use geometry::{Aabb, Obstacle};
 use gym::GoalObs;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
-use robots::EnvSpec;
+use robots::{EnvSpec, RandomObstacle};
 
 use crate::arm::{f32x3, f64x3};
 use crate::{Cause, EnvError};
@@ -14,22 +14,72 @@ use crate::{Cause, EnvError};
 pub const GOAL_DIM: usize = 3;
 
 /// Where an episode's obstacle comes from. "Which environment" is data: E1 has no rule, E2 a
-/// fixed obstacle; new rules (a random obstacle per episode) are new variants of this, not new
+/// fixed obstacle, E3 a random one per episode; new rules are new variants of this, not new
 /// branches in the step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub enum ObstacleRule {
     /// The same obstacle every episode (the paper's E2).
     Fixed(Obstacle),
+    /// A new obstacle every episode (E3), redrawn while it overlaps the target or the robot at
+    /// home.
+    Random(RandomObstacle),
+}
+
+/// Draws tried for one episode's random obstacle before giving up.
+pub const MAX_OBSTACLE_DRAWS: u32 = 1000;
+
+/// The box the collision checks use for a sphere of radius `r`: `2r` plus 2 mm per side, as the
+/// paper's code registers E2's obstacle.
+pub fn obstacle_box_size(r: f64) -> kinematics::glam::DVec3 {
+    kinematics::glam::DVec3::splat(2.0 * r + 0.004)
 }
 
 impl ObstacleRule {
-    /// The obstacle of a new episode.
-    fn draw(&self, _rng: &mut Xoshiro256PlusPlus) -> Obstacle {
+    /// Whether the policy observes the obstacle (its centre and radius follow the observation).
+    pub fn observed(&self) -> bool {
         match self {
-            ObstacleRule::Fixed(o) => *o,
+            ObstacleRule::Fixed(_) => false,
+            ObstacleRule::Random(r) => r.observed,
         }
     }
+
+    /// The obstacle of a new episode: `clear(o)` says whether `o` is acceptable (clear of the
+    /// target, of the tool at home and of the robot at home).
+    fn draw(
+        &self,
+        rng: &mut Xoshiro256PlusPlus,
+        clear: &mut dyn FnMut(&Obstacle) -> bool,
+    ) -> Result<Obstacle, EnvError> {
+        match self {
+            ObstacleRule::Fixed(o) => Ok(*o),
+            ObstacleRule::Random(rule) => {
+                for _ in 0..MAX_OBSTACLE_DRAWS {
+                    let (lo, hi) = (rule.region.min, rule.region.max);
+                    let c: [f64; 3] =
+                        core::array::from_fn(|i| lo[i] + (hi[i] - lo[i]) * rng.random::<f64>());
+                    let [r_lo, r_hi] = rule.radius;
+                    let radius = r_lo + (r_hi - r_lo) * rng.random::<f64>();
+                    let o = Obstacle {
+                        centre: kinematics::glam::DVec3::from_array(c),
+                        radius,
+                        aabb_size: obstacle_box_size(radius),
+                    };
+                    if clear(&o) {
+                        return Ok(o);
+                    }
+                }
+                Err(EnvError::ObstaclePlacement {
+                    draws: MAX_OBSTACLE_DRAWS,
+                })
+            }
+        }
+    }
+}
+
+/// Whether the sphere `o` keeps a margin of `margin` from the point `p`.
+pub(crate) fn sphere_clear_of(o: &Obstacle, p: kinematics::glam::DVec3, margin: f64) -> bool {
+    o.centre.distance(p) >= o.radius + margin
 }
 
 /// `|a − b|` in float32, summed in numpy's order.
@@ -110,7 +160,20 @@ pub struct ReachTask {
 impl ReachTask {
     /// The task of an environment spec with `factor` metres per unit action and a step limit.
     pub fn new(spec: &EnvSpec, factor: f32, max_steps: u32) -> Self {
-        let obstacle_rule = spec.obstacle.map(ObstacleRule::Fixed);
+        let obstacle_rule = match (spec.obstacle, spec.random_obstacle) {
+            (Some(o), _) => Some(ObstacleRule::Fixed(o)),
+            (None, Some(r)) => Some(ObstacleRule::Random(r)),
+            (None, None) => None,
+        };
+        // A random rule's first obstacle: the middle of its region and range, until a reset.
+        let obstacle = spec.obstacle.or(spec.random_obstacle.map(|r| {
+            let radius = 0.5 * (r.radius[0] + r.radius[1]);
+            Obstacle {
+                centre: r.region.centre(),
+                radius,
+                aabb_size: obstacle_box_size(radius),
+            }
+        }));
         Self {
             search_box: spec.search_box,
             target_low: f32x3(spec.target_box.min),
@@ -118,7 +181,7 @@ impl ReachTask {
             threshold: spec.distance_threshold as f32,
             max_steps,
             factor,
-            obstacle: spec.obstacle,
+            obstacle,
             obstacle_rule,
             rng: Xoshiro256PlusPlus::seed_from_u64(0),
             target: f32x3(spec.target_box.centre()),
@@ -165,8 +228,16 @@ impl ReachTask {
     }
 
     /// Starts an episode: the step count at zero, the target drawn uniformly from the target
-    /// box, the obstacle from its rule. `Some(seed)` reseeds the generator first.
-    pub fn reset(&mut self, seed: Option<u64>) {
+    /// box, the obstacle from its rule (`clear` judges a random obstacle against the robot; the
+    /// task itself keeps it off the target). `Some(seed)` reseeds the generator first.
+    ///
+    /// # Errors
+    /// [`EnvError::ObstaclePlacement`] when no acceptable random obstacle was drawn.
+    pub fn reset(
+        &mut self,
+        seed: Option<u64>,
+        clear: &mut dyn FnMut(&Obstacle) -> bool,
+    ) -> Result<(), EnvError> {
         if let Some(seed) = seed {
             self.rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         }
@@ -180,8 +251,40 @@ impl ReachTask {
             (lo + (hi - lo) * self.rng.random::<f64>()) as f32
         });
         if let Some(rule) = &self.obstacle_rule {
-            self.obstacle = Some(rule.draw(&mut self.rng));
+            let target = f64x3(self.target);
+            let margin = 2.0 * f64::from(self.threshold);
+            self.obstacle = Some(rule.draw(&mut self.rng, &mut |o| {
+                sphere_clear_of(o, target, margin) && clear(o)
+            })?);
         }
+        Ok(())
+    }
+
+    /// Length of the observation: 6, plus the obstacle's centre and radius where it is observed.
+    pub fn observation_dim(&self) -> usize {
+        if self.observes_obstacle() { 10 } else { 6 }
+    }
+
+    /// Whether the observation carries the obstacle.
+    pub fn observes_obstacle(&self) -> bool {
+        self.obstacle_rule
+            .as_ref()
+            .is_some_and(ObstacleRule::observed)
+    }
+
+    /// The obstacle an observation carries (its centre and radius at `[6..10]`), for a task that
+    /// observes it.
+    pub fn observed_obstacle(&self, observation: &[f32]) -> Option<Obstacle> {
+        if !self.observes_obstacle() {
+            return None;
+        }
+        let v = observation.get(6..10)?;
+        let radius = f64::from(v[3]);
+        Some(Obstacle {
+            centre: f64x3([v[0], v[1], v[2]]),
+            radius,
+            aabb_size: obstacle_box_size(radius),
+        })
     }
 
     /// The tool position an action commands from `p`: the action clipped to `[-1, 1]` and
@@ -225,11 +328,20 @@ impl ReachTask {
         reach_reward(achieved, desired, self.obstacle.as_ref(), self.threshold)
     }
 
-    /// The observation for a tool at `p` moving at `v`: `observation = [p, v]`,
-    /// `achieved_goal = p`, `desired_goal` = the target.
+    /// The observation for a tool at `p` moving at `v`: `observation = [p, v]` (then the
+    /// obstacle's centre and radius where the task observes it), `achieved_goal = p`,
+    /// `desired_goal` = the target.
     pub fn observe(&self, p: [f32; 3], v: [f32; 3]) -> GoalObs {
+        let mut observation = Vec::with_capacity(self.observation_dim());
+        observation.extend_from_slice(&[p[0], p[1], p[2], v[0], v[1], v[2]]);
+        if self.observes_obstacle()
+            && let Some(o) = &self.obstacle
+        {
+            let c = f32x3(o.centre);
+            observation.extend_from_slice(&[c[0], c[1], c[2], o.radius as f32]);
+        }
         GoalObs {
-            observation: vec![p[0], p[1], p[2], v[0], v[1], v[2]],
+            observation,
             achieved_goal: p.to_vec(),
             desired_goal: self.target.to_vec(),
         }
@@ -251,13 +363,18 @@ impl ReachTask {
         Ok(())
     }
 
-    /// Moves the episode's obstacle (its centre inside the search box). A fixed obstacle stays
-    /// where it was moved in later episodes too.
+    /// Checks an obstacle a caller wants to place: its centre finite and inside the search box,
+    /// its radius finite and positive.
     ///
     /// # Errors
-    /// [`EnvError::NoObstacle`] without one, [`EnvError::OutsideAllowedRegion`] outside the box.
-    pub fn set_obstacle_centre(&mut self, centre: [f64; 3]) -> Result<(), EnvError> {
-        let Some(obstacle) = self.obstacle.as_mut() else {
+    /// [`EnvError::NoObstacle`] without one, [`EnvError::OutsideAllowedRegion`],
+    /// [`EnvError::InvalidObstacle`].
+    pub fn checked_obstacle(
+        &self,
+        centre: [f64; 3],
+        radius: Option<f64>,
+    ) -> Result<Obstacle, EnvError> {
+        let Some(current) = self.obstacle else {
             return Err(EnvError::NoObstacle);
         };
         let c = kinematics::glam::DVec3::from_array(centre);
@@ -267,11 +384,26 @@ impl ReachTask {
                 point: centre,
             });
         }
-        obstacle.centre = c;
-        if let Some(ObstacleRule::Fixed(fixed)) = self.obstacle_rule.as_mut() {
-            fixed.centre = c;
+        let mut o = current.at(c);
+        if let Some(r) = radius {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(EnvError::InvalidObstacle {
+                    reason: format!("radius {r} is not a positive finite number"),
+                });
+            }
+            o.radius = r;
+            o.aabb_size = obstacle_box_size(r);
         }
-        Ok(())
+        Ok(o)
+    }
+
+    /// Places the episode's obstacle (checked by [`ReachTask::checked_obstacle`]). A fixed
+    /// obstacle stays where it was put in later episodes too; a random one is redrawn at reset.
+    pub(crate) fn place_obstacle(&mut self, o: Obstacle) {
+        self.obstacle = Some(o);
+        if let Some(ObstacleRule::Fixed(fixed)) = self.obstacle_rule.as_mut() {
+            *fixed = o;
+        }
     }
 
     /// Restores the episode's counters, target and obstacle (already checked by the caller).
@@ -358,7 +490,9 @@ mod tests {
     #[wasm_bindgen_test(unsupported = test)]
     fn an_environment_defined_only_in_the_spec_runs() {
         let (urdf, spec) = robots::builtin_files("ur3").unwrap();
-        let extra = spec
+        // A copy of E2's tables (those before `[e3]`) as `[e7]`.
+        let upto_e3 = spec.split("\n[e3]").next().unwrap();
+        let extra = upto_e3
             .split("[e2")
             .skip(1)
             .map(|part| format!("[e7{part}"))

@@ -193,6 +193,24 @@ pub trait GoalEnv {
         info: Option<&Self::Info>,
     ) -> Result<f32, GymError>;
 
+    /// The reward of a stored transition whose next observation's `observation` part is
+    /// `observation`, for achieving `achieved` when `desired` was asked. Tasks whose reward
+    /// depends on episode state the agent observes (an obstacle drawn per episode) read that
+    /// state from `observation`, so that HER, relabelling the goals, keeps the transition's own
+    /// obstacle. The default ignores `observation`.
+    ///
+    /// # Errors
+    /// As [`GoalEnv::compute_reward`], or an observation too short for the task.
+    fn compute_reward_observed(
+        &self,
+        observation: &[f32],
+        achieved: &[f32],
+        desired: &[f32],
+    ) -> Result<f32, GymError> {
+        let _ = observation;
+        self.compute_reward(achieved, desired, None)
+    }
+
     /// [`GoalEnv::compute_reward`] over a batch of goals laid out back to back
     /// (`achieved.len() == desired.len() == out.len() * goal_dim`, `goal_dim ≥ 1`); the goal
     /// dimension is inferred from the lengths.

@@ -272,7 +272,8 @@ impl ReplayBuffer {
 
     /// Draws a batch of `size` transitions into `batch` (cleared first). With HER, the first
     /// `⌊her_ratio · size⌋` rows are relabelled and their rewards recomputed with
-    /// `reward(next_achieved_goal, new_desired_goal)`.
+    /// `reward(next_achieved_goal, new_desired_goal)`. See [`ReplayBuffer::try_sample`] for a
+    /// reward that also reads the observation.
     ///
     /// Returns `false` (and an empty batch) when nothing can be sampled yet.
     pub fn sample(
@@ -285,7 +286,7 @@ impl ReplayBuffer {
         match self.try_sample(
             size,
             rng,
-            &|a, d| Ok::<f32, core::convert::Infallible>(reward(a, d)),
+            &|_, a, d| Ok::<f32, core::convert::Infallible>(reward(a, d)),
             batch,
         ) {
             Ok(sampled) => sampled,
@@ -294,7 +295,10 @@ impl ReplayBuffer {
     }
 
     /// [`ReplayBuffer::sample`] with a reward that can refuse (an environment's
-    /// `compute_reward`); its first error stops the batch and is returned.
+    /// `compute_reward_observed`), called as `reward(next_observation, next_achieved_goal,
+    /// new_desired_goal)` with the `observation` part of the stored next observation (the
+    /// episode state the task observes, an obstacle, stays the transition's own); its first error
+    /// stops the batch and is returned.
     ///
     /// # Errors
     /// The reward's error.
@@ -302,7 +306,7 @@ impl ReplayBuffer {
         &self,
         size: usize,
         rng: &mut impl Rng,
-        reward: &impl Fn(&[f32], &[f32]) -> Result<f32, E>,
+        reward: &impl Fn(&[f32], &[f32], &[f32]) -> Result<f32, E>,
         batch: &mut Batch,
     ) -> Result<bool, E> {
         batch.clear();
@@ -338,8 +342,10 @@ impl ReplayBuffer {
             let base = row * o;
             batch.obs[base + g..base + 2 * g].copy_from_slice(goal);
             batch.next_obs[base + g..base + 2 * g].copy_from_slice(goal);
+            // The goals change; the rest of the observation (an observed obstacle) does not.
             let next_achieved = &batch.next_obs[base..base + g];
-            batch.rewards[row] = reward(next_achieved, goal)?;
+            let next_observation = &batch.next_obs[base + 2 * g..base + o];
+            batch.rewards[row] = reward(next_observation, next_achieved, goal)?;
         }
         Ok(true)
     }
@@ -547,11 +553,48 @@ mod tests {
         fill(&mut b, 5, 6);
         let mut batch = Batch::default();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
-        let refuse = |_: &[f32], _: &[f32]| Err::<f32, &str>("bad goal");
+        let refuse = |_: &[f32], _: &[f32], _: &[f32]| Err::<f32, &str>("bad goal");
         assert_eq!(
             b.try_sample(64, &mut rng, &refuse, &mut batch),
             Err("bad goal")
         );
+    }
+
+    /// An observed obstacle (here: the episode number in the `observation` part) reaches the
+    /// relabelled reward unchanged: HER changes the goals, never the rest of the observation.
+    #[wasm_bindgen_test(unsupported = test)]
+    fn a_relabelled_reward_reads_the_transitions_own_observation() {
+        // Rows: achieved (1), desired (1), observation (2: episode, 7).
+        let mut b = ReplayBuffer::with_her(1000, 4, 1, 1, her(GoalSelection::Future));
+        for e in 0..5 {
+            for t in 0..6 {
+                let achieved = (10 * e + t) as f32;
+                let obs = [achieved, -1.0, e as f32, 7.0];
+                let next = [achieved + 1.0, -1.0, e as f32, 7.0];
+                b.add(Transition {
+                    obs: &obs,
+                    action: &[0.0],
+                    reward: -1.0,
+                    next_obs: &next,
+                    terminated: false,
+                    truncated: t == 5,
+                })
+                .unwrap();
+            }
+        }
+        let mut batch = Batch::default();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+        // The reward is the episode read from the observation; the achieved goal names it too.
+        let reward = |observation: &[f32], achieved: &[f32], _: &[f32]| {
+            assert_eq!(observation.len(), 2);
+            assert_eq!(observation[1], 7.0);
+            assert_eq!(observation[0], ((achieved[0] - 1.0) / 10.0).floor());
+            Ok::<f32, &str>(observation[0])
+        };
+        assert_eq!(b.try_sample(100, &mut rng, &reward, &mut batch), Ok(true));
+        for row in 0..80 {
+            assert_eq!(batch.rewards[row], batch.next_obs[4 * row + 2]);
+        }
     }
 
     #[wasm_bindgen_test(unsupported = test)]

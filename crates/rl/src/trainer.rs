@@ -239,8 +239,9 @@ impl<E: GoalEnv> Trainer<E> {
         {
             for _ in 0..self.config.gradient_steps {
                 let env = &self.env;
-                let reward =
-                    |achieved: &[f32], desired: &[f32]| env.compute_reward(achieved, desired, None);
+                let reward = |observation: &[f32], achieved: &[f32], desired: &[f32]| {
+                    env.compute_reward_observed(observation, achieved, desired)
+                };
                 if !self.buffer.try_sample(
                     self.config.batch_size,
                     &mut self.rng,

@@ -18,7 +18,7 @@
 mod spec;
 
 pub use geometry::{Aabb, Obstacle};
-pub use spec::{EnvId, EnvSpec, ReachSpec, SpecError};
+pub use spec::{EnvId, EnvSpec, RandomObstacle, ReachSpec, SpecError};
 
 use kinematics::Robot;
 

@@ -133,6 +133,8 @@ impl EnvId {
     pub const E1: EnvId = EnvId::from_valid("e1");
     /// The paper's E2: one static obstacle (the original mode "Collision-Free").
     pub const E2: EnvId = EnvId::from_valid("e2");
+    /// E3, beyond the paper: an obstacle drawn every episode and observed.
+    pub const E3: EnvId = EnvId::from_valid("e3");
 
     /// `name` as an id, for names known to be valid (the constants above).
     const fn from_valid(name: &str) -> EnvId {
@@ -233,12 +235,27 @@ pub struct EnvSpec {
     pub search_box: Aabb,
     /// Targets are drawn uniformly from this box.
     pub target_box: Aabb,
-    /// The obstacle (E2).
+    /// The obstacle (E2): the same every episode.
     pub obstacle: Option<Obstacle>,
+    /// An obstacle drawn every episode (E3); never together with `obstacle`.
+    pub random_obstacle: Option<RandomObstacle>,
     /// Success when the tool is closer than this to the target (strict).
     pub distance_threshold: f64,
     /// Episode length limit.
     pub max_episode_steps: u32,
+}
+
+/// Where an episode's random obstacle comes from (E3): a sphere whose centre is uniform in
+/// `region` and radius uniform in `radius`; the env redraws it while it overlaps the target or
+/// the robot at home.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RandomObstacle {
+    /// Where centres are drawn (inside the search box).
+    pub region: Aabb,
+    /// The radius range `[min, max]` (m), `0 < min ≤ max`.
+    pub radius: [f64; 2],
+    /// The policy observes the obstacle (its observation gains centre and radius).
+    pub observed: bool,
 }
 
 /// A validated reach spec.
@@ -387,6 +404,17 @@ struct RawEnv {
     target_box: RawBox,
     #[serde(default)]
     obstacle: Option<RawObstacle>,
+    #[serde(default)]
+    random_obstacle: Option<RawRandomObstacle>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRandomObstacle {
+    region: RawBox,
+    radius: [f64; 2],
+    #[serde(default)]
+    observed: bool,
 }
 
 #[derive(Debug, Deserialize)]
@@ -535,12 +563,44 @@ fn env_spec(id: EnvId, raw: &RawEnv, robot: &Robot) -> Result<EnvSpec, SpecError
             })
         }
     };
+    let random_obstacle = match &raw.random_obstacle {
+        None => None,
+        Some(_) if obstacle.is_some() => {
+            return Err(SpecError::InvalidValue {
+                field: format!("{id}.random_obstacle"),
+                reason: "an environment has a fixed obstacle or a random one, not both",
+            });
+        }
+        Some(o) => {
+            let region = aabb(id, "random_obstacle.region", &o.region)?;
+            finite(|| format!("{id}.random_obstacle.radius"), &o.radius)?;
+            let [lo, hi] = o.radius;
+            if !(lo > 0.0 && lo <= hi) {
+                return Err(SpecError::InvalidValue {
+                    field: format!("{id}.random_obstacle.radius"),
+                    reason: "must be [min, max] with 0 < min <= max",
+                });
+            }
+            if !search_box.contains_box(&region) {
+                return Err(SpecError::InvalidValue {
+                    field: format!("{id}.random_obstacle.region"),
+                    reason: "must lie inside the search box",
+                });
+            }
+            Some(RandomObstacle {
+                region,
+                radius: o.radius,
+                observed: o.observed,
+            })
+        }
+    };
     Ok(EnvSpec {
         id,
         home,
         search_box,
         target_box,
         obstacle,
+        random_obstacle,
         distance_threshold: raw.distance_threshold,
         max_episode_steps: raw.max_episode_steps,
     })

@@ -41,7 +41,7 @@ struct TrainArgs {
     /// abb_irb_14000_right, epson_ls3_b401s.
     #[arg(long)]
     robot: Option<String>,
-    /// e1 (no obstacle) or e2 (obstacle).
+    /// e1 (no obstacle), e2 (a fixed obstacle, unobserved) or e3 (an observed obstacle drawn per episode).
     #[arg(long)]
     env: Option<String>,
     /// td3, ddpg or sac.
