@@ -545,7 +545,7 @@ fn robot_files(id: &str, r: &Value) -> Result<(String, String)> {
 /// E3, beyond the paper: E2's home, boxes and thresholds with an obstacle drawn every episode
 /// (and observed) instead of E2's fixed one. Its defaults come from E2's data: centres in the box
 /// spanned by E2's obstacle (placed by the paper between the home pose and the targets) and the
-/// target box, inside the search box; radii from 2 to 4 times E2's.
+/// target box, inside the search box; radii from 1 to 2 times E2's.
 fn e3_section(s: &mut String, e2: &Value, joint_names: &[String]) -> Result<()> {
     let home = arr(&e2["home"])?;
     let sb = &e2["search_box"];
@@ -584,13 +584,13 @@ fn e3_section(s: &mut String, e2: &Value, joint_names: &[String]) -> Result<()> 
     let _ = writeln!(
         s,
         "\n# The obstacle of each episode: a sphere with its centre uniform in `region` (the box spanned\n\
-         # by E2's obstacle and the target box) and its radius uniform in `radius` (2 to 4 times E2's),\n\
+         # by E2's obstacle and the target box) and its radius uniform in `radius` (1 to 2 times E2's),\n\
          # redrawn while it would overlap the target or the robot at home. Observed: the observation\n\
          # gains its centre and radius.\n\
          [e3.random_obstacle]\nregion = {{ min = {}, max = {} }}\nradius = {}\nobserved = true",
         list(&region_min),
         list(&region_max),
-        list(&[2.0 * r, 4.0 * r])
+        list(&[r, 2.0 * r])
     );
     Ok(())
 }

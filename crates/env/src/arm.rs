@@ -216,6 +216,21 @@ impl Arm {
         Ok(self.model.obstacle_collision(&self.placement, obstacle)?)
     }
 
+    /// The smallest distance from the robot at joints `q` to `obstacle` (0 when touching or
+    /// overlapping); `None` for a robot without colliders.
+    ///
+    /// # Errors
+    /// `q` unusable for the robot.
+    pub fn clearance(&mut self, q: &[f64], obstacle: &Aabb) -> Result<Option<f64>, EnvError> {
+        self.robot.frames_into(q, &mut self.frames)?;
+        self.model
+            .place_frames(&self.robot.base(), &self.frames, &mut self.placement)?;
+        Ok(self
+            .model
+            .clearance(&self.placement, obstacle)?
+            .map(|(d, _)| d))
+    }
+
     /// A step that commands nothing (the command left the search box): no motion, and the
     /// simulator is not stepped, so its reported velocity stays.
     pub fn stay(&mut self) {

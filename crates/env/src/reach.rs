@@ -247,6 +247,37 @@ impl ReachEnv {
         Ok(())
     }
 
+    /// The smallest distance between the robot and the episode's obstacle along the last step:
+    /// over every trajectory sample of its move, or at the current joints when it did not move.
+    /// `None` without an obstacle.
+    ///
+    /// # Errors
+    /// Only on a defect of the robot model.
+    pub fn last_step_clearance(&mut self) -> Result<Option<f64>, EnvError> {
+        let Some(boxed) = self.task.obstacle_boxes() else {
+            return Ok(None);
+        };
+        let mut best: Option<f64> = None;
+        let mut consider = |d: Option<f64>| {
+            if let Some(d) = d {
+                best = Some(best.map_or(d, |b: f64| b.min(d)));
+            }
+        };
+        if self.arm.last_move().is_some() {
+            let n = self.config.timing.samples();
+            let mut q = vec![0.0; self.robot().dof()];
+            for i in 0..n {
+                if self.arm.move_sample(i, &mut q) {
+                    consider(self.arm.clearance(&q, &boxed)?);
+                }
+            }
+        } else {
+            let q = self.arm.joints().to_vec();
+            consider(self.arm.clearance(&q, &boxed)?);
+        }
+        Ok(best)
+    }
+
     fn info_after_reset(&self) -> ReachInfo {
         let d = crate::task::distance_f32(&self.arm.achieved(), &self.task.target());
         ReachInfo {

@@ -5,15 +5,19 @@
 //! - [`evaluate`]: a policy on seeded random targets (the paper's Tables 5–6 test);
 //! - [`rollout`]: one episode from the environment's current state, step by step, with its
 //!   [`Outcome`] (what the page draws as a plan);
-//! - [`load_policy`]: a policy from its files' bytes and the environment it was trained in.
+//! - [`load_policy`]: a policy from its files' bytes and the environment it was trained in;
+//! - [`pairs`]: planners (policies, straight-line IK) judged on seeded (target, obstacle) pairs
+//!   with swept collision checks (E3 beside E2 and IK).
 
 pub mod metrics;
+pub mod pairs;
 mod rollout;
 
 pub use metrics::{
     EvalEpisode, Intervals95, LogError, LogMetrics, LogRow, PolicyMetrics, intervals95,
     log_metrics, parse_log, policy_metrics, threshold,
 };
+pub use pairs::{PairEpisode, PairMetrics, Planner, evaluate_pairs, judging_env, pair_metrics};
 pub use rollout::{Outcome, Rollout, RolloutStep, rollout};
 
 use burn::tensor::Device;

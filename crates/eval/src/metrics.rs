@@ -106,7 +106,7 @@ pub fn parse_log(text: &str) -> Result<Vec<LogRow>, LogError> {
 
 /// The paper's success threshold of a log: 0.98 in E1, 0.80 in an environment with an obstacle.
 pub fn threshold(env: &str) -> f64 {
-    if env.eq_ignore_ascii_case("e2") {
+    if env.eq_ignore_ascii_case("e2") || env.eq_ignore_ascii_case("e3") {
         0.80
     } else {
         0.98

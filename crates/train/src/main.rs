@@ -105,6 +105,26 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// E3 beside E2 and IK: planners judged on seeded (target, obstacle) pairs drawn by E3, all
+    /// with swept collision checks (success, collisions, length, position error, clearance).
+    Pairs {
+        /// Robot id.
+        #[arg(long)]
+        robot: String,
+        /// Policy directories to judge (E2 and E3 policies; default: every one under
+        /// pretrained/<robot>/e2 and pretrained/<robot>/e3).
+        #[arg(long)]
+        policy: Vec<PathBuf>,
+        /// Pairs.
+        #[arg(long, default_value_t = 1000)]
+        episodes: usize,
+        /// Seed of the first pair.
+        #[arg(long, default_value_t = 200_000)]
+        seed: u64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Write a run's actor with its provenance to pretrained/<robot>/<env>/<algo>/.
     Export {
         /// The run directory.
@@ -443,6 +463,13 @@ fn main() -> Result<()> {
             },
             quiet,
         )?,
+        Some(Command::Pairs {
+            robot,
+            policy,
+            episodes,
+            seed,
+            json,
+        }) => pairs(&robot, policy, episodes, seed, json)?,
         Some(Command::Tables {
             pretrained_dir,
             out,
@@ -498,6 +525,96 @@ fn main() -> Result<()> {
             train::run::write_atomic(&out, svg.as_bytes())?;
             println!("wrote {}", out.display());
         }
+    }
+    Ok(())
+}
+
+/// `train pairs`: straight-line IK and every given policy on the same E3 pairs.
+fn pairs(robot: &str, dirs: Vec<PathBuf>, episodes: usize, seed: u64, json: bool) -> Result<()> {
+    use eval::{Planner, evaluate_pairs, judging_env};
+    let pairs_descriptor = env::EnvDescriptor::paper(robot, robots::EnvId::E3);
+    let dirs = if dirs.is_empty() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../pretrained")
+            .join(robot);
+        let mut found = Vec::new();
+        for e in ["e2", "e3"] {
+            if let Ok(entries) = std::fs::read_dir(root.join(e)) {
+                let mut here: Vec<PathBuf> = entries
+                    .flatten()
+                    .map(|d| d.path())
+                    .filter(|p| p.join("policy.json").is_file())
+                    .collect();
+                here.sort();
+                found.extend(here);
+            }
+        }
+        found
+    } else {
+        dirs
+    };
+    let mut rows = Vec::new();
+    let mut pair_env = pairs_descriptor.build()?;
+    let mut ik_env = judging_env(&pairs_descriptor)?;
+    let (m, _) = evaluate_pairs(
+        Planner::StraightIk,
+        &mut ik_env,
+        &mut pair_env,
+        episodes,
+        seed,
+    )?;
+    rows.push(("straight-line IK".to_owned(), m));
+    for dir in &dirs {
+        let (policy, _, _) = train::evaluate::load(dir)?;
+        let descriptor = eval::descriptor_of(&policy)?;
+        let mut env = judging_env(&descriptor)?;
+        let (m, _) = evaluate_pairs(
+            Planner::Policy(&policy),
+            &mut env,
+            &mut pair_env,
+            episodes,
+            seed,
+        )
+        .with_context(|| format!("judging {}", dir.display()))?;
+        let label = format!(
+            "{} {} policy ({})",
+            descriptor.env.as_str().to_uppercase(),
+            policy.meta().algo.to_uppercase(),
+            dir.strip_prefix(repo_root()).unwrap_or(dir).display()
+        );
+        rows.push((label, m));
+    }
+    if json {
+        let v: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|(l, m)| serde_json::json!({ "planner": l, "metrics": m }))
+            .collect();
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "robot": robot, "episodes": episodes, "first_seed": seed, "rows": v
+            }))?
+        );
+        return Ok(());
+    }
+    println!(
+        "{robot}: {episodes} E3 pairs (seeds {seed}…), swept collision checks for every planner\n"
+    );
+    println!(
+        "| planner | success | obstacle collisions | self-collisions | mean length | mean abs. position error, mm | mean min clearance, mm | min clearance, mm |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    for (l, m) in rows {
+        println!(
+            "| {l} | {:.3} | {:.3} | {:.3} | {:.2} | {:.1} | {:.1} | {:.1} |",
+            m.success_rate,
+            m.collision_rate,
+            m.self_collision_rate,
+            m.mean_episode_length,
+            1e3 * m.mean_abs_position_error,
+            1e3 * m.mean_min_clearance,
+            1e3 * m.min_clearance
+        );
     }
     Ok(())
 }

@@ -260,3 +260,28 @@ fn every_pretrained_policy_loads_and_reaches_its_targets() {
     }
     println!("{} pretrained policies checked", found.len());
 }
+
+/// `train pairs`: straight-line IK and the shipped UR3 E2 policy on the same E3 pairs; the blind
+/// policy and IK both hit some of the obstacles.
+#[test]
+fn pairs_judges_ik_and_policies_on_the_same_obstacles() {
+    let (ok, out) = run(&["pairs", "--robot", "ur3", "--episodes", "30", "--json"]);
+    assert!(ok, "{out}");
+    let start = out.find('{').expect("json");
+    let v: serde_json::Value = serde_json::from_str(&out[start..]).expect("json");
+    let rows = v["rows"].as_array().expect("rows");
+    assert!(rows.len() >= 2, "{out}");
+    assert_eq!(rows[0]["planner"], "straight-line IK");
+    assert!(rows.iter().any(|r| {
+        r["planner"]
+            .as_str()
+            .is_some_and(|p| p.starts_with("E2 DDPG"))
+    }));
+    for r in rows {
+        let m = &r["metrics"];
+        assert_eq!(m["episodes"], 30);
+        assert!(m["collision_rate"].as_f64().expect("rate") > 0.0, "{r}");
+    }
+    let (ok, out) = run(&["pairs", "--robot", "kuka"]);
+    assert!(!ok && out.contains("kuka"), "{out}");
+}
