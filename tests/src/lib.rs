@@ -16,6 +16,8 @@ mod generated {
 
 pub use robots;
 
+pub mod soak;
+
 /// A policy folder of `pretrained/`, embedded at build time.
 #[derive(Debug, Clone, Copy)]
 pub struct ShippedPolicy {

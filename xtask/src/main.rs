@@ -30,6 +30,10 @@ cargo xtask <command>
                   --update-screenshot writes docs/screenshot.png from the WebGL2 run
   bench-web [--no-install]
                   build the site and print its budgets: weight, first frame, frame times
+  soak [--steps N] [--seed S]
+                  random and adversarial actions and setters on every robot x E1/E2/E3 x the
+                  paper's and the safe configuration, invariants checked after every call
+                  (default 10^7 steps in all; release build)
   robots [--from FILE] [--out DIR]
                   write robots/<id>/{<id>.urdf, reach.toml} from the paper's robot numbers
                   (default: ../shared/reference/robots.json beside the repository)
@@ -93,6 +97,21 @@ fn main() -> Result<()> {
         ),
         "bench-web" => web::bench(&root(), !has_flag(&args, "--no-install")),
         "setup" => test::setup(&root()),
+        "soak" => tools::run(
+            std::process::Command::new("cargo")
+                .args([
+                    "run",
+                    "-q",
+                    "-p",
+                    "reachlab-tests",
+                    "--release",
+                    "--bin",
+                    "soak",
+                    "--",
+                ])
+                .args(&args[1..])
+                .current_dir(root()),
+        ),
         "help" | "--help" | "-h" => {
             print!("{HELP}");
             Ok(())

@@ -141,6 +141,28 @@ fn write_checkpoint(dir: &Path, checkpoint: &Checkpoint, steps: u64) -> Result<(
     Ok(())
 }
 
+/// Keeps the header and the rows of `log` up to `timesteps` (the first column); a missing log
+/// becomes a header only.
+fn truncate_log(log: &Path, timesteps: u64) -> Result<()> {
+    let text = fs::read_to_string(log).unwrap_or_default();
+    let mut out = format!("{}\n", csv_header());
+    for line in text.lines().skip(1) {
+        let steps = line.split(',').next().and_then(|c| c.parse::<u64>().ok());
+        match steps {
+            Some(t) if t <= timesteps => {
+                out.push_str(line);
+                out.push('\n');
+            }
+            // A row past the checkpoint, or a torn last line of a killed run.
+            _ => break,
+        }
+    }
+    if out != text {
+        write_atomic(log, out.as_bytes())?;
+    }
+    Ok(())
+}
+
 fn read_checkpoint(dir: &Path) -> Result<Checkpoint> {
     let name = fs::read_to_string(dir.join("latest"))
         .context("the run has no checkpoint to resume from")?;
@@ -271,7 +293,14 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
                 record_path.display()
             );
         }
-        trainer.restore(&read_checkpoint(dir)?)?;
+        if dir.join("latest").is_file() {
+            trainer.restore(&read_checkpoint(dir)?)?;
+        }
+        // Else the run was stopped before its first checkpoint: it continues from step 0 (the
+        // trainer is deterministic by seed, so this is the same run).
+        // Log rows written after the checkpoint (a run killed between two) are dropped: the
+        // resumed run writes them again.
+        truncate_log(&dir.join("progress.csv"), trainer.num_timesteps())?;
         // Record the new step budget.
         write_atomic(&record_path, toml::to_string_pretty(&record)?.as_bytes())?;
     } else {

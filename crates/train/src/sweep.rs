@@ -632,6 +632,13 @@ pub fn run_local(
         jobs.max(1)
     );
     fs::create_dir_all(&dirs.runs)?;
+    // The children read a frozen copy: editing the manifest (or rebuilding the binary with new
+    // manifest features) while a sweep runs must not change what its later children do.
+    let frozen = dirs
+        .runs
+        .join(format!(".sweep-manifest-{}.toml", std::process::id()));
+    fs::copy(manifest_path, &frozen)
+        .with_context(|| format!("freezing {} for the sweep", manifest_path.display()))?;
     let start = Instant::now();
     let mut running: Vec<(usize, std::process::Child)> = Vec::new();
     let mut failed = Vec::new();
@@ -645,7 +652,7 @@ pub fn run_local(
                 .open(dirs.runs.join(format!("{}.log", e.run_name())))?;
             let child = Command::new(&exe)
                 .arg("sweep")
-                .arg(manifest_path)
+                .arg(&frozen)
                 .args(["--index", &e.index.to_string(), "--quiet"])
                 .arg("--runs-dir")
                 .arg(&dirs.runs)
@@ -681,6 +688,7 @@ pub fn run_local(
         }
         running = still;
     }
+    let _ = fs::remove_file(&frozen);
     write_aggregate(manifest, dirs)?;
     Ok(failed)
 }
