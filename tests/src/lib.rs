@@ -16,7 +16,74 @@ mod generated {
 
 pub use robots;
 
+pub mod fuzz;
 pub mod soak;
+
+/// The corpus of bad robot files (`tests/bad_robots/`), embedded: `(file name, text)`.
+pub const BAD_ROBOTS: &[(&str, &str)] = &[
+    (
+        "branching.urdf",
+        include_str!("../bad_robots/branching.urdf"),
+    ),
+    (
+        "floating_joint.urdf",
+        include_str!("../bad_robots/floating_joint.urdf"),
+    ),
+    ("loop.urdf", include_str!("../bad_robots/loop.urdf")),
+    (
+        "lower_above_upper.urdf",
+        include_str!("../bad_robots/lower_above_upper.urdf"),
+    ),
+    (
+        "missing_parent.urdf",
+        include_str!("../bad_robots/missing_parent.urdf"),
+    ),
+    (
+        "no_movable_joint.urdf",
+        include_str!("../bad_robots/no_movable_joint.urdf"),
+    ),
+    (
+        "non_finite.urdf",
+        include_str!("../bad_robots/non_finite.urdf"),
+    ),
+    ("not_xml.urdf", include_str!("../bad_robots/not_xml.urdf")),
+    (
+        "spec_empty_search_box.toml",
+        include_str!("../bad_robots/spec_empty_search_box.toml"),
+    ),
+    (
+        "spec_home_out_of_limits.toml",
+        include_str!("../bad_robots/spec_home_out_of_limits.toml"),
+    ),
+    (
+        "spec_missing_joint.toml",
+        include_str!("../bad_robots/spec_missing_joint.toml"),
+    ),
+    (
+        "spec_target_outside.toml",
+        include_str!("../bad_robots/spec_target_outside.toml"),
+    ),
+    (
+        "spec_unknown_collider.toml",
+        include_str!("../bad_robots/spec_unknown_collider.toml"),
+    ),
+    (
+        "spec_unknown_joint.toml",
+        include_str!("../bad_robots/spec_unknown_joint.toml"),
+    ),
+    (
+        "spec_unknown_key.toml",
+        include_str!("../bad_robots/spec_unknown_key.toml"),
+    ),
+    (
+        "two_roots.urdf",
+        include_str!("../bad_robots/two_roots.urdf"),
+    ),
+    (
+        "unknown_joint_type.urdf",
+        include_str!("../bad_robots/unknown_joint_type.urdf"),
+    ),
+];
 
 /// A policy folder of `pretrained/`, embedded at build time.
 #[derive(Debug, Clone, Copy)]

@@ -34,6 +34,10 @@ cargo xtask <command>
                   random and adversarial actions and setters on every robot x E1/E2/E3 x the
                   paper's and the safe configuration, invariants checked after every call
                   (default 10^7 steps in all; release build)
+  fuzz [--execs N] [--seed S]
+                  seeded structure-aware mutants of the real files and the bad-input corpora
+                  through every loader (URDF, reach spec, env description + steps,
+                  policy.json + weights, replay buffer); N per target (default 2 x 10^6)
   robots [--from FILE] [--out DIR]
                   write robots/<id>/{<id>.urdf, reach.toml} from the paper's robot numbers
                   (default: ../shared/reference/robots.json beside the repository)
@@ -97,6 +101,21 @@ fn main() -> Result<()> {
         ),
         "bench-web" => web::bench(&root(), !has_flag(&args, "--no-install")),
         "setup" => test::setup(&root()),
+        "fuzz" => tools::run(
+            std::process::Command::new("cargo")
+                .args([
+                    "run",
+                    "-q",
+                    "-p",
+                    "reachlab-tests",
+                    "--release",
+                    "--bin",
+                    "fuzz",
+                    "--",
+                ])
+                .args(&args[1..])
+                .current_dir(root()),
+        ),
         "soak" => tools::run(
             std::process::Command::new("cargo")
                 .args([

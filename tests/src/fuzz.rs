@@ -1,0 +1,326 @@
+//! Fuzzing on the stable toolchain: a seeded, structure-aware mutation loop over everything
+//! reachlab reads from strangers (URDFs, reach specs, `policy.json` and its weights, replay
+//! buffers, env descriptions and the steps they run). Every input must give a value or a typed
+//! error: a panic is a finding. `cargo xtask fuzz` runs it long; `tests/tests/fuzz.rs` a short
+//! version, natively and in wasm.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use rand::rngs::Xoshiro256PlusPlus;
+use rand::{RngExt, SeedableRng};
+
+/// Tokens a structure-aware mutation splices in: numbers at the edges, XML and TOML and JSON
+/// structure, entity expansion, deep nesting.
+const TOKENS: &[&str] = &[
+    "0",
+    "-0",
+    "1e308",
+    "-1e308",
+    "1e-320",
+    "NaN",
+    "nan",
+    "inf",
+    "-inf",
+    "18446744073709551616",
+    "99999999999999999999999",
+    "\"",
+    "'",
+    "<",
+    ">",
+    "/>",
+    "</robot>",
+    "<link name=\"x\"/>",
+    "<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>",
+    "<!DOCTYPE r [<!ENTITY a \"aaaaaaaaaa\"><!ENTITY b \"&a;&a;&a;&a;&a;&a;\">]>",
+    "&b;",
+    "&a;",
+    "[[[[[[[[[[[[[[[[[[[[",
+    "{{{{{{{{{{",
+    "]]]]",
+    "}}}}",
+    "[",
+    "]",
+    "{",
+    "}",
+    ",",
+    "=",
+    "\n",
+    "[e1]",
+    "[e3.random_obstacle]",
+    "radius = [0.0, -1.0]",
+    "\"weights\": \"../../x\"",
+    "\"net_arch\": [100000000]",
+    "null",
+    "true",
+    "[]",
+    "{}",
+    "\u{0}",
+    "\u{feff}",
+    "é",
+];
+
+/// One mutation of `input`.
+fn mutate_once(rng: &mut Xoshiro256PlusPlus, input: &mut Vec<u8>) {
+    let n = input.len();
+    let at = |rng: &mut Xoshiro256PlusPlus| if n == 0 { 0 } else { rng.random_range(0..=n) };
+    match rng.random_range(0..8u32) {
+        0 if n > 0 => {
+            let i = rng.random_range(0..n);
+            input[i] ^= 1 << rng.random_range(0..8u32);
+        }
+        1 if n > 0 => {
+            let i = rng.random_range(0..n);
+            input[i] = rng.random();
+        }
+        2 => input.truncate(at(rng)),
+        3 if n > 1 => {
+            let a = rng.random_range(0..n);
+            let b = (a + rng.random_range(1..64usize)).min(n);
+            input.drain(a..b);
+        }
+        4 if n > 1 => {
+            let a = rng.random_range(0..n);
+            let b = (a + rng.random_range(1..256usize)).min(n);
+            let copy = input[a..b].to_vec();
+            let i = at(rng);
+            input.splice(i..i, copy);
+        }
+        5 => {
+            let i = at(rng);
+            let count = rng.random_range(1..16usize);
+            let bytes: Vec<u8> = (0..count).map(|_| rng.random()).collect();
+            input.splice(i..i, bytes);
+        }
+        _ => {
+            let i = at(rng);
+            let t = TOKENS[rng.random_range(0..TOKENS.len())]
+                .as_bytes()
+                .to_vec();
+            // Now and then a token many times over (huge counts, deep nesting).
+            let times = if rng.random_range(0..20u32) == 0 {
+                rng.random_range(100..2000usize)
+            } else {
+                1
+            };
+            let t: Vec<u8> = t.iter().copied().cycle().take(t.len() * times).collect();
+            input.splice(i..i, t);
+        }
+    }
+}
+
+/// A mutant of one of `seeds`: one to four mutations.
+pub fn mutant(rng: &mut Xoshiro256PlusPlus, seeds: &[Vec<u8>]) -> Vec<u8> {
+    let mut input = seeds[rng.random_range(0..seeds.len())].clone();
+    for _ in 0..rng.random_range(1..=4u32) {
+        mutate_once(rng, &mut input);
+    }
+    input
+}
+
+/// A target: what it reads, from bytes, and the inputs to start from.
+pub struct Target {
+    /// Name.
+    pub name: &'static str,
+    /// The real files and the bad-input corpus.
+    pub seeds: Vec<Vec<u8>>,
+    /// Reads one input; its result is dropped (a value or a typed error both pass).
+    pub run: fn(&[u8]),
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn urdf_target(bytes: &[u8]) {
+    let _ = kinematics::Robot::from_urdf_str(&text(bytes));
+}
+
+fn spec_target(bytes: &[u8]) {
+    if let Some((urdf, _)) = robots::builtin_files("ur3") {
+        let _ = robots::RobotPackage::from_strs(urdf, &text(bytes));
+    }
+}
+
+fn descriptor_target(bytes: &[u8]) {
+    let Ok(v) = serde_json::from_slice::<serde_json::Value>(bytes) else {
+        return;
+    };
+    let Ok(d) = env::EnvDescriptor::from_json(&v) else {
+        return;
+    };
+    let Ok(mut e) = d.build() else {
+        return;
+    };
+    if e.reset(Some(1)).is_ok() {
+        for a in [[1.0, 0.0, 0.0], [0.0, -1.0, 0.5], [f32::NAN, 0.0, 0.0]] {
+            if e.step(&a).is_ok_and(|s| s.done()) {
+                break;
+            }
+        }
+    }
+}
+
+/// The built-in robots' files and the bad-input corpus, as seeds.
+fn robot_seeds(urdf: bool) -> Vec<Vec<u8>> {
+    let mut seeds: Vec<Vec<u8>> = robots::BUILTIN
+        .iter()
+        .filter_map(|id| robots::builtin_files(id))
+        .map(|(u, s)| if urdf { u } else { s }.as_bytes().to_vec())
+        .collect();
+    for (name, body) in crate::BAD_ROBOTS {
+        if name.ends_with(if urdf { ".urdf" } else { ".toml" }) {
+            seeds.push(body.as_bytes().to_vec());
+        }
+    }
+    seeds
+}
+
+fn policy_target(bytes: &[u8]) {
+    // The input is `policy.json`, a NUL, then the weights (a mutation may move the split).
+    let (json, weights) = match bytes.iter().position(|&b| b == 0) {
+        Some(i) => (&bytes[..i], &bytes[i + 1..]),
+        None => (bytes, &[][..]),
+    };
+    let device = burn::tensor::Device::flex();
+    if let Ok((policy, mut env)) = eval::load_policy(&text(json), weights, &device)
+        && env.reset(Some(3)).is_ok()
+    {
+        let _ = eval::rollout(&policy, &mut env);
+    }
+}
+
+fn buffer_target(bytes: &[u8]) {
+    if let Ok(b) = rl::ReplayBuffer::from_bytes(bytes) {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let mut batch = rl::Batch::default();
+        let _ = b.sample(8, &mut rng, &|_, _| 0.0, &mut batch);
+    }
+}
+
+/// The shipped policies as seeds: `policy.json`, NUL, weights.
+fn policy_seeds() -> Vec<Vec<u8>> {
+    crate::shipped_policies()
+        .iter()
+        .take(4)
+        .map(|s| {
+            let mut v = s.json.as_bytes().to_vec();
+            v.push(0);
+            v.extend_from_slice(s.weights);
+            v
+        })
+        .collect()
+}
+
+/// Small replay buffers (with and without HER) as seeds.
+fn buffer_seeds() -> Vec<Vec<u8>> {
+    let mut out = Vec::new();
+    for her in [false, true] {
+        let mut b = if her {
+            rl::ReplayBuffer::with_her(
+                64,
+                5,
+                1,
+                2,
+                rl::HerConfig {
+                    n_sampled_goal: 4,
+                    goal_selection_strategy: rl::GoalSelection::Future,
+                },
+            )
+        } else {
+            rl::ReplayBuffer::new(64, 5, 1)
+        };
+        for t in 0..12 {
+            let obs = [t as f32, 0.5, 1.0, 2.0, 3.0];
+            let _ = b.add(rl::Transition {
+                obs: &obs,
+                action: &[0.1],
+                reward: -1.0,
+                next_obs: &obs,
+                terminated: t == 5,
+                truncated: t == 11,
+            });
+        }
+        if let Ok(bytes) = b.to_bytes() {
+            out.push(bytes);
+        }
+    }
+    out
+}
+
+/// Every fuzz target.
+pub fn targets() -> Vec<Target> {
+    let descriptors = ["e1", "e2", "e3"]
+        .iter()
+        .flat_map(|e| {
+            robots::BUILTIN.iter().map(move |r| {
+                format!(
+                    "{{\"robot\": \"{r}\", \"env\": \"{e}\", \"options\": {{\"profile\": \"quintic\", \"slerp\": \"shortest\", \"swept_collision_check\": true, \"max_episode_steps\": 5}}}}"
+                )
+                .into_bytes()
+            })
+        })
+        .collect();
+    vec![
+        Target {
+            name: "urdf",
+            seeds: robot_seeds(true),
+            run: urdf_target,
+        },
+        Target {
+            name: "reach spec",
+            seeds: robot_seeds(false),
+            run: spec_target,
+        },
+        Target {
+            name: "env description + steps",
+            seeds: descriptors,
+            run: descriptor_target,
+        },
+        Target {
+            name: "policy.json + weights",
+            seeds: policy_seeds(),
+            run: policy_target,
+        },
+        Target {
+            name: "replay buffer",
+            seeds: buffer_seeds(),
+            run: buffer_target,
+        },
+    ]
+}
+
+/// What a fuzzing run found.
+#[derive(Debug, Clone, Default)]
+pub struct FuzzReport {
+    /// Inputs run.
+    pub executions: u64,
+    /// Inputs that panicked, each kept.
+    pub crashes: Vec<Vec<u8>>,
+    /// The slowest input's time (s), where a clock is available.
+    pub slowest_s: f64,
+}
+
+/// Runs `target` on `executions` mutants from `seed` (and on every seed itself first).
+pub fn fuzz(target: &Target, executions: u64, seed: u64, clock: Option<fn() -> f64>) -> FuzzReport {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut report = FuzzReport::default();
+    let one = |input: Vec<u8>, report: &mut FuzzReport| {
+        let t0 = clock.map(|c| c());
+        let ok = catch_unwind(AssertUnwindSafe(|| (target.run)(&input))).is_ok();
+        if let (Some(c), Some(t0)) = (clock, t0) {
+            report.slowest_s = report.slowest_s.max(c() - t0);
+        }
+        report.executions += 1;
+        if !ok {
+            report.crashes.push(input);
+        }
+    };
+    for s in &target.seeds {
+        one(s.clone(), &mut report);
+    }
+    while report.executions < executions {
+        let input = mutant(&mut rng, &target.seeds);
+        one(input, &mut report);
+    }
+    report
+}

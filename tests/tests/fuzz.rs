@@ -1,0 +1,35 @@
+//! The short fuzz (CI): seeded structure-aware mutants of the real files and the bad-input
+//! corpora through every loader; none may panic. `cargo xtask fuzz` runs the long one.
+
+use wasm_bindgen_test::wasm_bindgen_test;
+
+#[wasm_bindgen_test(unsupported = test)]
+fn mutants_of_every_input_give_a_value_or_a_typed_error() {
+    let native = !cfg!(target_arch = "wasm32");
+    // Quiet panics: a finding is reported by its input, not by the hook's output.
+    #[cfg(not(target_arch = "wasm32"))]
+    std::panic::set_hook(Box::new(|_| {}));
+    for target in reachlab_tests::fuzz::targets() {
+        assert!(!target.seeds.is_empty(), "{}: no seeds", target.name);
+        let n = match (target.name, native) {
+            ("policy.json + weights", true) => 300,
+            ("env description + steps", true) => 600,
+            (_, true) => 3_000,
+            ("policy.json + weights", false) => 30,
+            (_, false) => 200,
+        };
+        let r = reachlab_tests::fuzz::fuzz(&target, n, 11, None);
+        let _ = std::panic::take_hook();
+        assert!(
+            r.crashes.is_empty(),
+            "{}: {} of {} inputs panicked; the first: {:?}",
+            target.name,
+            r.crashes.len(),
+            r.executions,
+            String::from_utf8_lossy(&r.crashes[0][..r.crashes[0].len().min(400)])
+        );
+        #[cfg(not(target_arch = "wasm32"))]
+        std::panic::set_hook(Box::new(|_| {}));
+    }
+    let _ = std::panic::take_hook();
+}
