@@ -7,6 +7,10 @@
 //   reachlab.setJoints([...])      -> state    (radians / metres, clamped to the limits)
 //   reachlab.robots(), reset(), showColliders(bool), showRobot(bool),
 //   setContinuous(bool), frameStats(), simulateGpuLoss(), testPanic()
+//   await reachlab.setEnv('e2'), setPolicy('ddpg'), setMode('policy' | 'ik')
+//   reachlab.setObstacle([x, y, z]), plan(), play(), pause(), stepOnce(), setSpeed(x)
+//   await reachlab.runEpisodes(n, seed) -> the paper's metrics, as `train eval` computes them
+//   reachlab.startDemo(), stopDemo(), randomTarget(), showSuccessMap(bool, z), link()
 import init, { start } from './playground.js';
 
 const message = document.getElementById('message');

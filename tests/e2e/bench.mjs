@@ -9,8 +9,15 @@
 //   presented, i.e. milliseconds after navigation start (median of RUNS fresh loads), next to
 //   the load event's time;
 // - frame time: with continuous redraw (`setContinuous(true)`), `frameStats()` over the last
-//   120 frames: CPU time per frame (scene, upload, encode, submit, present) and the interval
-//   between frames (60 fps = 16.7 ms), idle and while the mouse drags the target (IK each move).
+//   120 frames: CPU time per frame (the whole animation-frame callback: playback, planning,
+//   scene, upload, encode, submit, present) and the interval between frames (60 fps = 16.7 ms),
+//   idle and while the mouse drags the target (IK each move), and while the demo loop plays
+//   plans (Policy mode: a plan per episode, each step's LSPB samples every frame);
+// - the policy in wasm (`reachlab.benchmark`): one environment step with the policy (forward
+//   pass, IK, collision checks), median and p90, and runs of 100 steps (a 100-step plan's work);
+// - first planned motion: `state().firstMotionMs` — performance.now() when the policy first
+//   moved the robot along a plan after navigation (manifest and policy fetched, planned, played);
+// - the default policy's transfer size (policy.json + weights, gzip).
 import fs from 'node:fs';
 import path from 'node:path';
 import zlib from 'node:zlib';
@@ -34,6 +41,19 @@ for (const name of PAGE_FILES) {
   console.log(`  ${name.padEnd(20)} ${String(bytes.length).padStart(9)} B ${String(zipped).padStart(9)} B gzip`);
 }
 console.log(`  ${'total'.padEnd(20)} ${String(raw).padStart(9)} B ${String(gzip).padStart(9)} B gzip = ${(gzip / 1e6).toFixed(3)} MB (budget 1.5 MB)`);
+const manifest = JSON.parse(fs.readFileSync(path.join(siteDir, 'policies/manifest.json'), 'utf8'));
+console.log(`policies (fetched when chosen; manifest ${fs.statSync(path.join(siteDir, 'policies/manifest.json')).size} B):`);
+for (const p of manifest.policies) {
+  const files = p.files.filter((f) => f.name === 'policy.json' || f.name === p.weights);
+  const bytes = files.reduce((a, f) => a + f.bytes, 0);
+  const zipped = files.reduce((a, f) => a + f.gzip_bytes, 0);
+  console.log(`  ${p.id.padEnd(28)} ${String(bytes).padStart(9)} B ${String(zipped).padStart(9)} B gzip`);
+}
+
+const quantile = (xs, q) => {
+  const s = [...xs].sort((a, b) => a - b);
+  return s[Math.min(s.length - 1, Math.floor(q * s.length))];
+};
 
 /** Continuous redraw for `ms`, optionally dragging the target back and forth meanwhile. */
 async function measureFrames(page, ms, drag) {
@@ -68,33 +88,50 @@ const VIEWPORTS = [
   { width: 640, height: 480 },
 ];
 
+/** Continuous playback of the demo loop for `ms`; the frame statistics of its last 120 frames. */
+async function measurePlaying(page, ms) {
+  await page.evaluate(() => window.reachlab.startDemo());
+  await sleep(1000); // warm up
+  await page.evaluate(() => window.reachlab.setContinuous(false)); // clears the statistics
+  await sleep(ms);
+  const stats = await page.evaluate(() => window.reachlab.frameStats());
+  const demo = (await page.evaluate(() => window.reachlab.stopDemo())).demo;
+  return { stats, demo };
+}
+
 const server = await serveSite();
 const rows = [];
 for (const backend of ['webgl2', 'webgpu']) {
   const browser = await launch(backend);
   const firsts = [];
   const loads = [];
+  const motions = [];
   let page;
   let context;
   let s;
   for (let run = 0; run < RUNS; run++) {
     await context?.close();
     ({ page, context } = await openPage(browser, server.url, '?robot=ur3'));
+    await page.waitForFunction(() => window.reachlab.state().firstMotionMs !== null, null, { timeout: 30_000 });
     s = await state(page);
     firsts.push(s.firstFrameMs);
+    motions.push(s.firstMotionMs);
     loads.push(await page.evaluate(() => performance.getEntriesByType('navigation')[0].loadEventEnd));
   }
+  // The policy in wasm: single steps and 100-step runs.
+  const policy = await page.evaluate(() => window.reachlab.benchmark(1000, 30));
+  const playing = await measurePlaying(page, 4000);
   await context.close();
   const frames = [];
   for (const viewport of VIEWPORTS) {
-    ({ page, context } = await openPage(browser, server.url, '?robot=ur3', { viewport }));
+    ({ page, context } = await openPage(browser, server.url, '?robot=ur3&mode=ik', { viewport }));
     const canvas = (await state(page)).canvasSize;
     const idle = await measureFrames(page, 3000, false);
     const dragging = await measureFrames(page, 3000, true);
     frames.push({ canvas, idle, dragging });
     await context.close();
   }
-  rows.push({ backend: s.backend, firsts, loads, frames });
+  rows.push({ backend: s.backend, firsts, loads, motions, policy, playing, frames });
   await browser.close();
 }
 await server.close();
@@ -102,6 +139,20 @@ await server.close();
 for (const r of rows) {
   console.log(`\n${r.backend} (Chromium, ${BACKEND_NOTE[r.backend]}):`);
   console.log(`  first frame: median ${f1(median(r.firsts))} ms after navigation (runs: ${r.firsts.map((x) => x.toFixed(0)).join(', ')}); load event at ${f1(median(r.loads))} ms (budget: first frame ≤ 1500 ms)`);
+  console.log(`  first planned motion: median ${f1(median(r.motions))} ms after navigation (runs: ${r.motions.map((x) => x.toFixed(0)).join(', ')}; budget ≤ 2000 ms)`);
+  const p = r.policy;
+  console.log(
+    `  policy step in wasm (forward + IK + collision, ${p.stepMs.length} steps): median ${p.stepMs.length ? quantile(p.stepMs, 0.5).toFixed(3) : '-'} ms, ` +
+      `p90 ${quantile(p.stepMs, 0.9).toFixed(3)} ms; batches of 10: median ${quantile(p.batchMs, 0.5).toFixed(3)} ms, p90 ${quantile(p.batchMs, 0.9).toFixed(3)} ms per step (budget ≤ 0.5 ms)`,
+  );
+  console.log(
+    `  100 steps (a 100-step plan's work, ${p.planMs.length} runs): median ${quantile(p.planMs, 0.5).toFixed(1)} ms, p90 ${quantile(p.planMs, 0.9).toFixed(1)} ms (budget ≤ 30 ms)`,
+  );
+  const st = r.playing.stats;
+  console.log(
+    `  playing (demo loop, ${r.playing.demo?.episodes ?? 0} episodes): ${f1(st.fps)} fps; CPU per frame median ${f1(st.cpuMedianMs)} ms, ` +
+      `mean ${f1(st.cpuMeanMs)} ms, p95 ${f1(st.cpuP95Ms)} ms, max ${f1(st.cpuMaxMs)} ms (${st.frames} frames; budget median ≤ 8 ms)`,
+  );
   for (const { canvas, idle, dragging } of r.frames) {
     for (const [mode, st] of [['idle', idle], ['dragging', dragging]]) {
       const label = `${canvas.join('×')} canvas, ${mode}`;

@@ -117,3 +117,26 @@ export const state = (page) => page.evaluate(() => window.reachlab.state());
 /** Waits until `reachlab.state().frames` exceeds `frames` (a new frame was presented). */
 export const nextFrame = (page, frames, timeout = 10_000) =>
   page.waitForFunction((n) => window.reachlab.state().frames > n, frames, { timeout });
+
+/** The page's message box: `{ visible, text, kind }`. */
+export const message = (page) =>
+  page.evaluate(() => {
+    const box = document.getElementById('message');
+    return { visible: !box.hidden, text: box.textContent, kind: box.className };
+  });
+
+/**
+ * Waits until the page's policy has settled (`policyStatus` ready, none or error) and the robot
+ * has stopped playing; returns the state.
+ */
+export async function settled(page, timeout = 30_000) {
+  await page.waitForFunction(
+    () => {
+      const s = window.reachlab.state();
+      return ['ready', 'none', 'error'].includes(s.policyStatus) && !s.playing;
+    },
+    null,
+    { timeout },
+  );
+  return state(page);
+}

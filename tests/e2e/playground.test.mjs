@@ -11,7 +11,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, test } from 'node:test';
 
-import { artifactsDir, launch, nextFrame, openPage, serveSite, state } from './browser.mjs';
+import { artifactsDir, launch, message, nextFrame, openPage, serveSite, state } from './browser.mjs';
 
 const backend = process.env.REACHLAB_E2E_BACKEND ?? 'webgl2';
 let server;
@@ -30,12 +30,6 @@ after(async () => {
 
 const distance = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
-/** The page's message box: `{ visible, text, kind }`. */
-const message = (page) =>
-  page.evaluate(() => {
-    const box = document.getElementById('message');
-    return { visible: !box.hidden, text: box.textContent, kind: box.className };
-  });
 
 /** Decodes a PNG in the page and returns the RGBA of pixel (x, y). */
 const pngPixel = (page, png, x, y) =>
@@ -94,7 +88,7 @@ function comparePngs(page, a, b) {
 }
 
 test(`loads and draws its first frame on ${backend}`, async () => {
-  const { page, context, errors } = await openPage(browser, server.url, '?robot=ur3');
+  const { page, context, errors } = await openPage(browser, server.url, '?robot=ur3&mode=ik');
   const s = await state(page);
   console.log(
     `backend ${s.backend}; first frame at ${s.firstFrameMs.toFixed(0)} ms after navigation`,
@@ -117,8 +111,8 @@ test(`loads and draws its first frame on ${backend}`, async () => {
   await context.close();
 });
 
-test('switches robot, drags the target with the mouse, and the robot follows', async () => {
-  const { page, context, errors } = await openPage(browser, server.url, '?robot=abb_irb_120');
+test('IK mode: switches robot, drags the target with the mouse, and the robot follows', async () => {
+  const { page, context, errors } = await openPage(browser, server.url, '?robot=abb_irb_120&mode=ik');
   let s = await state(page);
   assert.equal(s.robot, 'abb_irb_120');
   await page.selectOption('#robot', 'ur3');
@@ -129,7 +123,7 @@ test('switches robot, drags the target with the mouse, and the robot follows', a
     },
     s.frames,
   );
-  assert.match(page.url(), /\?robot=ur3$/);
+  assert.match(page.url(), /[?&]robot=ur3(&|$)/);
   assert.equal(await page.locator('#joints input[type=range]').count(), 6);
 
   const before = await state(page);
@@ -180,11 +174,6 @@ test('switches robot, drags the target with the mouse, and the robot follows', a
       ey > diff.box.minY - margin && ey < diff.box.maxY + margin,
     `the tool (${ex}, ${ey}) is not where the robot was drawn`,
   );
-  const update = process.env.REACHLAB_UPDATE_SCREENSHOT;
-  if (update && backend === 'webgl2') {
-    fs.copyFileSync(path.join(artifactsDir, `playground-${backend}.png`), update);
-    console.log(`wrote ${update}`);
-  }
   assert.deepEqual(errors, []);
   await context.close();
 });
@@ -201,7 +190,7 @@ test('an unknown robot in the URL shows a message and the UR3', async () => {
 });
 
 test('scripted calls: a target outside the search box is clamped; bad input throws', async () => {
-  const { page, context } = await openPage(browser, server.url, '?robot=ur3');
+  const { page, context } = await openPage(browser, server.url, '?robot=ur3&mode=ik');
   const s = await page.evaluate(() => window.reachlab.setTarget([5, 5, 5]));
   assert.equal(s.clamped, true);
   assert.equal(s.ik, 'unreachable');

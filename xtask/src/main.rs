@@ -1,5 +1,6 @@
 //! reachlab's developer commands. Run `cargo xtask help`.
 
+mod policies;
 mod robots;
 mod test;
 mod tools;
@@ -20,9 +21,11 @@ cargo xtask <command>
   serve [--port N] [--no-install]
                   build the playground and serve it on http://127.0.0.1:8080
   build-web [--no-install]
-                  build the playground site into web/dist and print its weight
+                  build the playground site into web/dist (with every pretrained/ policy
+                  and its manifest) and print its weight
   e2e [--no-install] [--update-screenshot]
-                  run the end-to-end suite on the built site (WebGL2, then WebGPU);
+                  run the end-to-end suite on the built site (WebGL2, then WebGPU), after
+                  `train eval` of every shipped policy (the page must give the same figures);
                   --update-screenshot writes docs/screenshot.png from the WebGL2 run
   bench-web [--no-install]
                   build the site and print its budgets: weight, first frame, frame times

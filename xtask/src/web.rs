@@ -8,7 +8,9 @@
 //! 2. `wasm-opt -Oz` from npm's `binaryen` (`web/package.json`; Debian's wasm-opt 108 breaks
 //!    modules from Rust 1.95), with the wasm features Rust 1.95 emits;
 //! 3. the module, its JS glue and `web/{index.html, main.js, style.css}` into `web/dist/`, every
-//!    URL relative, so the folder works from any static host (GitHub Pages included).
+//!    URL relative, so the folder works from any static host (GitHub Pages included);
+//! 4. every policy of `pretrained/` into `web/dist/policies/` with a manifest (`policies.rs`):
+//!    the page fetches the one chosen, it is not part of the wasm.
 //!
 //! The wasm is found under cargo's target directory: `CARGO_TARGET_DIR` when set (relative to
 //! the repository root if relative), else `<repo>/target`.
@@ -20,7 +22,7 @@ use std::process::Command;
 
 use anyhow::{Context as _, Result, bail};
 
-use crate::tools;
+use crate::{policies, tools};
 
 /// The page's static files, copied from `web/` into the site.
 const STATIC_FILES: &[&str] = &["index.html", "main.js", "style.css"];
@@ -123,7 +125,9 @@ pub fn build(root: &Path, install: bool) -> Result<PathBuf> {
         std::fs::copy(&from, site.join(name))
             .with_context(|| format!("copying {} into the site", from.display()))?;
     }
+    let manifest = policies::copy_into_site(root, &site)?;
     print_weight(&site)?;
+    policies::print_sizes(&manifest);
     Ok(site)
 }
 
@@ -149,7 +153,8 @@ fn print_weight(site: &Path) -> Result<()> {
     Ok(())
 }
 
-fn gzip_size(path: &Path) -> Result<u64> {
+/// The size of `path` gzipped with `gzip -9`.
+pub fn gzip_size(path: &Path) -> Result<u64> {
     let out = Command::new("gzip")
         .args(["-9", "-c"])
         .arg(path)
@@ -252,21 +257,31 @@ fn content_type(path: &Path) -> &'static str {
     }
 }
 
+/// The e2e suite's files: IK mode and the page itself, then Policy mode.
+pub const E2E_FILES: [&str; 2] = ["playground.test.mjs", "policy.test.mjs"];
+
 /// The two e2e runs: the Chromium flags each uses live in `tests/e2e/browser.mjs`.
 pub const E2E_BACKENDS: [&str; 2] = ["webgl2", "webgpu"];
 
 /// Runs the end-to-end suite (`node --test`) against the built site, once per backend.
 /// `update_screenshot` lets the WebGL2 run write `docs/screenshot.png`.
+///
+/// First `train eval` runs natively on every shipped policy (`policies::expected_figures`):
+/// the suite checks that `runEpisodes` in the page gives the same figures.
 pub fn e2e(root: &Path, install: bool, update_screenshot: bool) -> Result<()> {
     let e2e = root.join("tests/e2e");
     if install {
         tools::npm(&e2e)?;
     }
+    let expected = e2e.join("artifacts/expected.json");
+    policies::expected_figures(root, &expected)?;
     for backend in E2E_BACKENDS {
         let mut cmd = Command::new("node");
-        cmd.args(["--test", "--test-concurrency=1", "playground.test.mjs"])
+        cmd.args(["--test", "--test-concurrency=1"])
+            .args(E2E_FILES)
             .env("REACHLAB_E2E_BACKEND", backend)
             .env("REACHLAB_SITE_DIR", site_dir(root))
+            .env("REACHLAB_E2E_EXPECTED", &expected)
             .current_dir(&e2e);
         if update_screenshot && backend == "webgl2" {
             cmd.env(

@@ -162,10 +162,16 @@ impl Arm {
     /// The joints at sample `i` (0 ..= samples − 1) of the last move, written to `out`;
     /// `false` when there is no last move, `i` is past the end or `out` has the wrong length.
     pub fn move_sample(&self, i: usize, out: &mut [f64]) -> bool {
-        let Some(m) = &self.last_move else {
-            return false;
-        };
-        if i >= self.timing.samples() || out.len() != m.from.len() {
+        self.last_move
+            .as_ref()
+            .is_some_and(|m| self.sample_of(m, i, out))
+    }
+
+    /// The joints at sample `i` of move `m` (a recorded step's [`Move`], say, replayed later)
+    /// under this arm's profile and timing, written to `out`; `false` when `i` is past the end
+    /// or `out` has the wrong length.
+    pub fn sample_of(&self, m: &Move, i: usize, out: &mut [f64]) -> bool {
+        if i >= self.timing.samples() || out.len() != m.from.len() || m.to.len() != m.from.len() {
             return false;
         }
         if i + 1 == self.timing.samples() {

@@ -21,6 +21,7 @@
 //! unchanged on error.
 
 mod input;
+mod policy_mode;
 
 use std::f32::consts::FRAC_PI_4;
 
@@ -30,12 +31,16 @@ use render::camera::OrbitCamera;
 use render::{Grid, Scene};
 use robots::{Aabb, EnvId, EnvSpec, RobotPackage};
 
+pub use policy_mode::Mode;
+
 use crate::PlaygroundError;
 use crate::clock::Clock;
 use crate::drag::{Drag, Handle};
 use crate::driver::{Driver, Rig};
 use crate::follow::{FollowReport, FollowVerdict, Follower, IkFollow};
-use crate::scene::{self, SceneView, ViewOptions};
+use crate::map::SuccessMap;
+use crate::play::PolicyDriver;
+use crate::scene::{self, PlanMarks, SceneView, ViewOptions};
 
 /// The robot shown when none (or an unknown one) is asked for.
 pub const DEFAULT_ROBOT: &str = "ur3";
@@ -77,8 +82,24 @@ pub fn robot_display_name(id: &str) -> Option<String> {
 pub struct Playground {
     id: String,
     package: RobotPackage,
+    /// The environment shown; its obstacle is where the user put it.
     env: EnvSpec,
+    /// What moves the robot in IK mode (and a custom driver, see [`set_driver`](Self::set_driver)).
     driver: Box<dyn Driver>,
+    /// The policy for this robot and environment, once loaded.
+    policy: Option<PolicyDriver>,
+    /// IK or Policy (Policy acts only once a policy is loaded).
+    mode: Mode,
+    /// The first seed of the demo loop and of random targets.
+    seed: u64,
+    /// Random targets drawn so far (the next uses seed `seed + random_draws`).
+    random_draws: u64,
+    /// Show the success map (it is computed while a policy is active).
+    map_on: bool,
+    /// The success map as far as it is computed.
+    map: Option<SuccessMap>,
+    /// The height of the success map's slice (m).
+    map_z: f64,
     clock: Clock,
     joints: Vec<f64>,
     frames: Frames,
@@ -101,8 +122,17 @@ impl Playground {
     /// [`PlaygroundError::Robot`] / [`PlaygroundError::Kinematics`] if the robot fails to load
     /// (a bug: every embedded robot is tested).
     pub fn new(id: &str) -> Result<Self, PlaygroundError> {
+        Self::with_env(id, EnvId::E1)
+    }
+
+    /// Loads embedded robot `id` in environment `env` (E1, or E2 with its obstacle), at that
+    /// environment's home, in IK mode.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new).
+    pub fn with_env(id: &str, env: EnvId) -> Result<Self, PlaygroundError> {
         let package = robots::builtin(id).map_err(|e| PlaygroundError::loading(id, e))?;
-        Self::from_package(package)
+        Self::from_package_env(package, env)
     }
 
     /// A playground for any robot package with an E1 environment.
@@ -111,10 +141,19 @@ impl Playground {
     /// [`PlaygroundError::Robot`] when the spec has no E1; [`PlaygroundError::Kinematics`] when
     /// its home is refused by forward kinematics.
     pub fn from_package(package: RobotPackage) -> Result<Self, PlaygroundError> {
+        Self::from_package_env(package, EnvId::E1)
+    }
+
+    /// A playground for any robot package in environment `env_id`.
+    ///
+    /// # Errors
+    /// [`PlaygroundError::Robot`] when the spec lacks the environment;
+    /// [`PlaygroundError::Kinematics`] when its home is refused by forward kinematics.
+    pub fn from_package_env(package: RobotPackage, env_id: EnvId) -> Result<Self, PlaygroundError> {
         let id = package.spec.id.clone();
         let env = package
             .spec
-            .env(EnvId::E1)
+            .env(env_id)
             .map_err(|e| PlaygroundError::loading(&id, e))?
             .clone();
         let home = package.robot.forward_kinematics(&env.home)?;
@@ -137,6 +176,13 @@ impl Playground {
             },
             frames: home,
             driver,
+            policy: None,
+            mode: Mode::Ik,
+            seed: 0,
+            random_draws: 0,
+            map_on: false,
+            map: None,
+            map_z: env.target_box.centre().z,
             clock: Clock::default(),
             env,
             package,
@@ -158,24 +204,59 @@ impl Playground {
     /// # Errors
     /// As [`new`](Self::new).
     pub fn set_robot(&mut self, id: &str) -> Result<(), PlaygroundError> {
-        let mut next = Self::new(id)?;
+        self.rebuild(id, self.env.id)
+    }
+
+    /// Switches to environment `env` of the robot shown (its home, its boxes, E2's obstacle),
+    /// keeping what [`set_robot`](Self::set_robot) keeps; the policy is dropped (policies are
+    /// trained per robot and environment). On error nothing changes.
+    ///
+    /// # Errors
+    /// [`PlaygroundError::Robot`] when the robot's spec lacks the environment.
+    pub fn set_env(&mut self, env: EnvId) -> Result<(), PlaygroundError> {
+        self.rebuild(&self.id.clone(), env)
+    }
+
+    /// A fresh playground for `id` in `env` with this one's view options, clock, mode and
+    /// seed.
+    fn rebuild(&mut self, id: &str, env: EnvId) -> Result<(), PlaygroundError> {
+        let mut next = Self::with_env(id, env)?;
         next.options = self.options;
         next.clock = self.clock;
         next.clock.rest();
+        next.mode = self.mode;
+        next.seed = self.seed;
+        next.map_on = self.map_on;
+        if (self.id.as_str(), self.env.id) == (id, env) {
+            next.map_z = self.map_z;
+        }
         *self = next;
         Ok(())
     }
 
     /// Hands the robot to `driver` from the next target move on (the robot stays where it is
-    /// until then).
+    /// until then); the mode becomes IK (the driver stands in for the IK follow).
     pub fn set_driver(&mut self, driver: Box<dyn Driver>) {
         self.driver = driver;
+        self.mode = Mode::Ik;
         self.clock.rest();
     }
 
-    /// What moves the robot.
+    /// What moves the robot now: the policy driver in Policy mode once a policy is loaded,
+    /// else the IK follow (or the driver given to [`set_driver`](Self::set_driver)).
     pub fn driver(&self) -> &dyn Driver {
-        self.driver.as_ref()
+        match (&self.policy, self.mode) {
+            (Some(policy), Mode::Policy) => policy,
+            _ => self.driver.as_ref(),
+        }
+    }
+
+    /// [`driver`](Self::driver), to drive it.
+    fn driver_mut(&mut self) -> &mut dyn Driver {
+        match (&mut self.policy, self.mode) {
+            (Some(policy), Mode::Policy) => policy,
+            _ => self.driver.as_mut(),
+        }
     }
 
     /// The animation clock (speed, pause).
@@ -203,9 +284,15 @@ impl Playground {
         &self.package.robot
     }
 
-    /// The environment shown (E1: search box, target box, home).
+    /// The environment shown: search box, target box, home and (E2) the obstacle where it is
+    /// now.
     pub fn env(&self) -> &EnvSpec {
         &self.env
+    }
+
+    /// Which environment is shown.
+    pub fn env_id(&self) -> EnvId {
+        self.env.id
     }
 
     /// The joint values, in the robot's joint order (radians; metres for prismatic joints).
@@ -282,7 +369,12 @@ impl Playground {
     /// [`PlaygroundError::NonFiniteTarget`] (nothing changes); [`PlaygroundError::Kinematics`]
     /// if the solver refuses the current joints (a bug).
     pub fn set_target(&mut self, requested: DVec3) -> Result<FollowReport, PlaygroundError> {
-        self.follow_from(self.joints.clone(), requested)
+        let report = self.follow_from(self.joints.clone(), requested)?;
+        // A target the user chose ends the demo loop.
+        if let Some(policy) = &mut self.policy {
+            policy.stop_demo();
+        }
+        Ok(report)
     }
 
     /// Retargets the driver from `joints` and commits joints, frames and report together.
@@ -297,7 +389,11 @@ impl Playground {
             env: &self.env,
             joints: &joints,
         };
-        let retarget = self.driver.retarget(&rig, requested)?;
+        let driver: &mut dyn Driver = match (&mut self.policy, self.mode) {
+            (Some(policy), Mode::Policy) => policy,
+            _ => self.driver.as_mut(),
+        };
+        let retarget = driver.retarget(&rig, requested)?;
         let joints = retarget.joints.unwrap_or(joints);
         self.frames = robot.forward_kinematics(&joints)?;
         self.joints = joints;
@@ -315,7 +411,12 @@ impl Playground {
     /// What the driver or forward kinematics refuses (a bug); the driver is interrupted and the
     /// robot stays where it was.
     pub fn update(&mut self, now_ms: f64) -> Result<bool, PlaygroundError> {
-        if !self.driver.is_animating() || self.clock.is_paused() {
+        // While a handle is dragged a plan is a preview: playback waits for the release.
+        let held = self.drag.active_handle().is_some();
+        if let Some(policy) = &mut self.policy {
+            policy.set_held(held);
+        }
+        if !self.driver().is_animating() || self.clock.is_paused() || held {
             self.clock.rest();
             return Ok(false);
         }
@@ -326,7 +427,11 @@ impl Playground {
             env: &self.env,
             joints: &self.joints,
         };
-        let moved = self.driver.advance(&rig, tick).and_then(|joints| {
+        let driver: &mut dyn Driver = match (&mut self.policy, self.mode) {
+            (Some(policy), Mode::Policy) => policy,
+            _ => self.driver.as_mut(),
+        };
+        let moved = driver.advance(&rig, tick).and_then(|joints| {
             let Some(joints) = joints else {
                 return Ok(false);
             };
@@ -335,18 +440,21 @@ impl Playground {
             Ok(true)
         });
         if moved.is_err() {
-            self.driver.interrupt();
+            self.driver_mut().interrupt();
         }
-        if !self.driver.is_animating() {
+        self.take_chosen_target();
+        if !self.driver().is_animating() {
             self.clock.rest();
         }
         moved
     }
 
     /// Whether the frame loop should keep running without input: the driver is animating (and
-    /// the clock not paused) or a drag is in progress.
+    /// the clock not paused), a drag is in progress, or the success map is filling in.
     pub fn wants_frames(&self) -> bool {
-        (self.driver.is_animating() && !self.clock.is_paused()) || self.is_dragging()
+        (self.driver().is_animating() && !self.clock.is_paused())
+            || self.is_dragging()
+            || self.map_pending()
     }
 
     /// Sets every joint (clamped to its limits); the verdict becomes [`FollowVerdict::Manual`],
@@ -373,7 +481,7 @@ impl Playground {
         self.frames = robot.forward_kinematics(&clamped)?;
         self.joints = clamped;
         self.manual = true;
-        self.driver.interrupt();
+        self.driver_mut().interrupt();
         Ok(())
     }
 
@@ -395,6 +503,7 @@ impl Playground {
     /// # Errors
     /// As [`set_target`](Self::set_target) (a bug if it fails).
     pub fn reset(&mut self) -> Result<FollowReport, PlaygroundError> {
+        self.driver_mut().interrupt();
         self.follow_from(self.env.home.clone(), self.env.target_box.centre())
     }
 
@@ -406,17 +515,26 @@ impl Playground {
 
     /// The scene to draw in a viewport of `aspect` = width / height.
     pub fn scene(&self, aspect: f32) -> Scene {
+        let plan = self.plan().map(|plan| PlanMarks {
+            path: plan.path(),
+            outcome: plan.outcome(),
+            done: self.policy.as_ref().map_or(0, |p| p.playhead().done),
+        });
         scene::build(&SceneView {
             robot: &self.package.robot,
+            robot_id: &self.id,
             frames: &self.frames,
             env: &self.env,
             handles: self.handles(),
+            obstacle_handles: self.obstacle_handles(),
             requested: self.requested_target(),
             verdict: self.verdict(),
             highlighted: self.drag.active_handle().or(self.hovered),
             options: self.options,
             grid: self.grid,
             camera: self.camera.matrices(aspect),
+            plan,
+            map: self.map.as_ref(),
         })
     }
 
@@ -424,6 +542,22 @@ impl Playground {
     /// target and the IK verdict.
     pub fn status_line(&self, backend: &str) -> String {
         let ee = self.ee_position();
+        let position = format!(
+            "{} · {backend} · EE ({:.3}, {:.3}, {:.3}) m · {} to target",
+            self.robot_name(),
+            ee.x,
+            ee.y,
+            ee.z,
+            format_distance(self.distance_to_target()),
+        );
+        if let (Some(policy), Mode::Policy) = (&self.policy, self.mode) {
+            let plan = match (self.plan(), self.manual) {
+                (_, true) => "manual (joints set by hand)".to_owned(),
+                (Some(plan), false) => plan.summary(),
+                (None, false) => "no plan".to_owned(),
+            };
+            return format!("{position} · policy {}: {plan}", policy.planner().id());
+        }
         let verdict = match self.verdict() {
             FollowVerdict::Reached => "reached",
             FollowVerdict::Manual => "manual (joints set by hand)",
@@ -434,14 +568,7 @@ impl Playground {
                 "unreachable (IK did not converge; last good joints kept)"
             }
         };
-        format!(
-            "{} · {backend} · EE ({:.3}, {:.3}, {:.3}) m · {} to target · IK {verdict}",
-            self.robot_name(),
-            ee.x,
-            ee.y,
-            ee.z,
-            format_distance(self.distance_to_target()),
-        )
+        format!("{position} · IK {verdict}")
     }
 }
 

@@ -1,5 +1,6 @@
 //! Error types.
 
+use eval::EvalError;
 use kinematics::KinematicsError;
 use robots::SpecError;
 
@@ -59,6 +60,109 @@ pub enum PlaygroundError {
     /// inside the limits).
     #[error(transparent)]
     Kinematics(#[from] KinematicsError),
+    /// An environment id other than `e1` or `e2`.
+    #[error("unknown environment `{id}`; the environments are e1 and e2")]
+    UnknownEnv {
+        /// The id asked for.
+        id: String,
+    },
+    /// An obstacle coordinate is NaN or infinite.
+    #[error("the obstacle must be three finite numbers (metres), got {0:?}")]
+    NonFiniteObstacle([f64; 3]),
+    /// The environment shown has no obstacle to move (E1).
+    #[error("{env} has no obstacle (switch to e2)")]
+    NoObstacle {
+        /// The environment shown.
+        env: &'static str,
+    },
+    /// A policy file that cannot be loaded: not JSON, weights that are truncated or do not fit
+    /// the network, an environment that cannot be rebuilt.
+    #[error("policy `{id}` cannot be loaded: {source}")]
+    PolicyLoad {
+        /// The policy (`ur3/e1/td3`).
+        id: String,
+        /// What went wrong.
+        #[source]
+        source: EvalError,
+    },
+    /// A policy trained for another robot or environment than the one shown.
+    #[error("policy `{id}` was trained for {robot} in {env}, not for {shown_robot} in {shown_env}")]
+    PolicyMismatch {
+        /// The policy.
+        id: String,
+        /// The robot it was trained for.
+        robot: String,
+        /// The environment it was trained in.
+        env: &'static str,
+        /// The robot shown.
+        shown_robot: String,
+        /// The environment shown.
+        shown_env: &'static str,
+    },
+    /// No shipped policy of this algorithm for the robot and environment.
+    #[error("no policy `{algo}` for {robot} in {env}; {}", listed(.available))]
+    UnknownPolicy {
+        /// The algorithm asked for.
+        algo: String,
+        /// The robot shown.
+        robot: String,
+        /// The environment shown.
+        env: &'static str,
+        /// The algorithms there are.
+        available: Vec<String>,
+    },
+    /// A call that needs a policy while none is loaded (IK mode, or none for this robot and
+    /// environment).
+    #[error("no policy is loaded for {robot} in {env}")]
+    NoPolicy {
+        /// The robot shown.
+        robot: String,
+        /// The environment shown.
+        env: &'static str,
+    },
+    /// The policy or the environment refused a step while planning (a bug: planning starts
+    /// from states the environment accepts).
+    #[error("planning failed: {0}")]
+    Plan(#[source] EvalError),
+    /// The policy manifest (`policies/manifest.json`) does not parse.
+    #[error("the policy manifest is not valid: {reason}")]
+    Manifest {
+        /// What the parser said.
+        reason: String,
+    },
+    /// A mode other than `policy` or `ik`.
+    #[error("unknown mode `{mode}`; the modes are policy and ik")]
+    UnknownMode {
+        /// The mode asked for.
+        mode: String,
+    },
+    /// A success-map slice height outside the target box.
+    #[error("the success map's slice z = {z} lies outside the target box ({min} to {max} m)")]
+    SliceOutsideTargetBox {
+        /// The height asked for.
+        z: f64,
+        /// The target box's lowest z.
+        min: f64,
+        /// The target box's highest z.
+        max: f64,
+    },
+    /// An episode count of zero or beyond [`MAX_EPISODES`](crate::plan::MAX_EPISODES).
+    #[error("the number of episodes must be 1 to {max}, got {episodes}")]
+    EpisodeCount {
+        /// Episodes asked for.
+        episodes: usize,
+        /// The most allowed.
+        max: usize,
+    },
+}
+
+/// "there are: td3, sac" or "there are none".
+fn listed(available: &[String]) -> String {
+    if available.is_empty() {
+        "there are none".to_owned()
+    } else {
+        format!("there are: {}", available.join(", "))
+    }
 }
 
 impl PlaygroundError {

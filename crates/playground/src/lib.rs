@@ -37,20 +37,32 @@
 //!   target.
 
 pub mod app;
+pub mod bench;
+pub mod catalog;
 pub mod clock;
 pub mod drag;
 pub mod driver;
 mod error;
 pub mod follow;
+pub mod look;
+pub mod map;
+pub mod plan;
+pub mod play;
+pub mod readout;
 pub mod scene;
+pub mod share;
 pub mod stats;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 
-pub use app::{DEFAULT_ROBOT, Playground, resolve_robot_id, robot_display_name};
+pub use app::{DEFAULT_ROBOT, Mode, Playground, resolve_robot_id, robot_display_name};
+pub use catalog::{Manifest, PolicyEntry};
 pub use clock::{Clock, Tick};
 pub use drag::{Cursor, Handle, Part, PointerButton, Subject};
 pub use driver::{Driver, Retarget, Rig};
 pub use error::PlaygroundError;
 pub use follow::{FollowReport, FollowVerdict, IkFollow};
+pub use map::SuccessMap;
+pub use plan::{Plan, Planner, StartState};
+pub use play::PolicyDriver;
 pub use scene::ViewOptions;

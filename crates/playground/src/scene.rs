@@ -2,17 +2,20 @@
 //!
 //! | object | drawn as | colour |
 //! |---|---|---|
-//! | robot visuals (URDF `<visual>` boxes, cylinders, spheres, capsules) | lit meshes placed by FK | their URDF material |
+//! | robot (procedural: joint housings, links, base; see [`crate::look`]) | lit meshes placed by FK | the maker's colours |
 //! | search box (where the tool may go) | wire box | yellow, as in the paper's Figure 5 |
 //! | target box (where the paper draws targets) | wire box | green, as in Figure 5 |
 //! | target | sphere with three axis arrows, drawn on top (overlays: grabbable inside the robot) | magenta; orange when unreachable |
 //! | requested target, when clamped | translucent sphere and a line to the clamped point | magenta |
 //! | tool | a small x/y/z triad and a line to the target | red/green/blue, white |
 //! | colliders (on demand) | wire boxes of the OBBs, placed by FK | cyan |
-//! | E2 obstacle (when the environment has one) | sphere and its test box | red, as in Figure 5 |
+//! | E2 obstacle (when the environment has one) | sphere, its test box and three axis arrows | red, as in Figure 5 |
+//! | planned tool path (Policy mode) | a line through every step's tool position, a dot per step; dim where already played | cyan when it reaches the target, red otherwise |
+//! | success map (on demand) | a tile per planned target of the slice | by outcome and steps ([`MapPoint::color`](crate::map::MapPoint::color)) |
 //!
 //! Conversions from the `f64` kinematics happen here and nowhere else ([`affine_to_mat4`]).
 
+use eval::Outcome;
 use glam::{DAffine3, DMat4, DVec3, Mat4, Quat, Vec3};
 use kinematics::{Frames, Geometry, Robot};
 use render::{CameraMatrices, Color, Grid, Line, MeshInstance, Scene, Shape, WireBox};
@@ -20,6 +23,7 @@ use robots::{Aabb, EnvSpec};
 
 use crate::drag::{AXES, Handle, Handles, Part};
 use crate::follow::FollowVerdict;
+use crate::map::SuccessMap;
 
 /// Background: a dark slate, so the yellow and green wireframes stand out.
 pub const BACKGROUND: Color = [0.12, 0.13, 0.15, 1.0];
@@ -51,6 +55,23 @@ pub const HIGHLIGHT: Color = [1.0, 0.97, 0.55, 1.0];
 pub const TOOL_TO_TARGET: Color = [0.92, 0.92, 0.92, 0.8];
 /// Visuals without a URDF material.
 pub const DEFAULT_VISUAL: Color = [0.7, 0.72, 0.75, 1.0];
+/// A planned path that reaches the target.
+pub const PATH_REACHED: Color = [0.25, 0.9, 1.0, 1.0];
+/// A planned path that ends otherwise (collision, leaving the box, out of steps).
+pub const PATH_FAILED: Color = [1.0, 0.32, 0.28, 1.0];
+/// How much of a path's colour its played part keeps.
+const PLAYED_ALPHA: f32 = 0.35;
+
+/// The plan to draw: its tool path, how it ends and how much of it was played.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanMarks {
+    /// Tool positions from the start through every step.
+    pub path: Vec<[f32; 3]>,
+    /// How it ends.
+    pub outcome: Outcome,
+    /// Steps already played.
+    pub done: usize,
+}
 
 /// What the page shows besides the scene's fixed parts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -72,16 +93,20 @@ impl Default for ViewOptions {
 }
 
 /// Everything one frame is built from.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct SceneView<'a> {
     /// The robot.
     pub robot: &'a Robot,
+    /// Its id (its maker's colours).
+    pub robot_id: &'a str,
     /// Its frames at the current joints.
     pub frames: &'a Frames,
     /// The environment: search box, target box, obstacle.
     pub env: &'a EnvSpec,
     /// The target (its clamped position) and its handles.
     pub handles: Handles,
+    /// The obstacle's handles (E2).
+    pub obstacle_handles: Option<Handles>,
     /// The target as requested, before clamping.
     pub requested: DVec3,
     /// The IK verdict (colours the target).
@@ -94,6 +119,10 @@ pub struct SceneView<'a> {
     pub grid: Grid,
     /// The camera.
     pub camera: CameraMatrices,
+    /// The plan (Policy mode).
+    pub plan: Option<PlanMarks>,
+    /// The success map, as far as it is computed.
+    pub map: Option<&'a SuccessMap>,
 }
 
 /// Builds the frame's scene.
@@ -102,7 +131,7 @@ pub fn build(view: &SceneView<'_>) -> Scene {
     scene.clear_color = BACKGROUND;
     scene.grid = Some(view.grid);
     if view.options.robot {
-        robot_meshes(view.robot, view.frames, &mut scene.meshes);
+        crate::look::robot_meshes(view.robot, view.robot_id, view.frames, &mut scene.meshes);
     }
     if view.options.colliders {
         collider_boxes(view.robot, view.frames, COLLIDER, &mut scene.wire_boxes);
@@ -127,9 +156,71 @@ pub fn build(view: &SceneView<'_>) -> Scene {
             .wire_boxes
             .push(region_box(&obstacle.aabb(), OBSTACLE));
     }
+    if let Some(handles) = &view.obstacle_handles {
+        arrows(view, handles, &mut scene.overlays);
+    }
+    if let Some(plan) = &view.plan {
+        plan_marks(plan, view.handles.radius, &mut scene);
+    }
+    if let Some(map) = view.map {
+        map_tiles(map, &mut scene.meshes);
+    }
     target_marks(view, &mut scene);
     tool_marks(view, &mut scene.lines);
     scene
+}
+
+/// The planned path: a line through the tool positions and a dot at each step, dim where
+/// played; a larger dot where a failed plan ends.
+fn plan_marks(plan: &PlanMarks, handle_radius: f32, scene: &mut Scene) {
+    let color = if plan.outcome == Outcome::Reached {
+        PATH_REACHED
+    } else {
+        PATH_FAILED
+    };
+    let dim = [color[0], color[1], color[2], PLAYED_ALPHA];
+    let points: Vec<Vec3> = plan.path.iter().map(|p| Vec3::from_array(*p)).collect();
+    for (k, pair) in points.windows(2).enumerate() {
+        scene.lines.push(Line {
+            a: pair[0],
+            b: pair[1],
+            color: if k < plan.done { dim } else { color },
+        });
+    }
+    for (k, p) in points.iter().enumerate().skip(1) {
+        let last = k + 1 == points.len();
+        let r = if last && plan.outcome != Outcome::Reached {
+            0.6 * handle_radius
+        } else {
+            0.28 * handle_radius
+        };
+        scene.meshes.push(MeshInstance {
+            shape: Shape::Sphere,
+            transform: Mat4::from_scale_rotation_translation(Vec3::splat(r), Quat::IDENTITY, *p),
+            color: if k <= plan.done { dim } else { color },
+        });
+    }
+}
+
+/// One flat tile per planned point of the success map.
+fn map_tiles(map: &SuccessMap, out: &mut Vec<MeshInstance>) {
+    let (sx, sy) = map.spacing();
+    let size = Vec3::new(
+        (0.85 * sx).max(0.002) as f32,
+        (0.85 * sy).max(0.002) as f32,
+        0.002,
+    );
+    for point in map.points() {
+        out.push(MeshInstance {
+            shape: Shape::Box,
+            transform: Mat4::from_scale_rotation_translation(
+                size,
+                Quat::IDENTITY,
+                point.target.as_vec3(),
+            ),
+            color: point.color(),
+        });
+    }
 }
 
 /// `f64` pose → `f32` matrix for the renderer.
@@ -175,7 +266,8 @@ pub fn bounding_size(geometry: &Geometry) -> Option<DVec3> {
     }
 }
 
-/// Appends one mesh per drawable visual of `robot`, placed by `frames`.
+/// Appends one mesh per drawable visual of `robot`'s URDF, placed by `frames` (the URDF's
+/// own look; the page draws [`crate::look`]'s instead).
 pub fn robot_meshes(robot: &Robot, frames: &Frames, out: &mut Vec<MeshInstance>) {
     for visual in robot.visuals() {
         let Some((shape, scale)) = shape_of(&visual.geometry) else {
@@ -248,11 +340,28 @@ pub fn robot_bounds(robot: &Robot, frames: &Frames) -> Option<Aabb> {
     bounds
 }
 
-fn handle_color(view: &SceneView<'_>, part: Part, normal: Color) -> Color {
-    if view.highlighted == Some(view.handles.handle(part)) {
+fn handle_color(view: &SceneView<'_>, handles: &Handles, part: Part, normal: Color) -> Color {
+    if view.highlighted == Some(handles.handle(part)) {
         HIGHLIGHT
     } else {
         normal
+    }
+}
+
+/// The three axis arrows of `handles`, on top of everything.
+fn arrows(view: &SceneView<'_>, handles: &Handles, overlays: &mut Vec<MeshInstance>) {
+    for (axis, &axis_color) in AXIS_COLORS.iter().enumerate() {
+        let color = handle_color(view, handles, Part::Axis(axis), axis_color);
+        overlays.push(MeshInstance {
+            shape: Shape::Cylinder,
+            transform: handles.shaft_transform(axis),
+            color,
+        });
+        overlays.push(MeshInstance {
+            shape: Shape::Box,
+            transform: handles.tip_transform(axis),
+            color,
+        });
     }
 }
 
@@ -272,21 +381,9 @@ fn target_marks(view: &SceneView<'_>, scene: &mut Scene) {
             Quat::IDENTITY,
             handles.centre,
         ),
-        color: handle_color(view, Part::Sphere, sphere),
+        color: handle_color(view, handles, Part::Sphere, sphere),
     });
-    for (axis, &axis_color) in AXIS_COLORS.iter().enumerate() {
-        let color = handle_color(view, Part::Axis(axis), axis_color);
-        scene.overlays.push(MeshInstance {
-            shape: Shape::Cylinder,
-            transform: handles.shaft_transform(axis),
-            color,
-        });
-        scene.overlays.push(MeshInstance {
-            shape: Shape::Box,
-            transform: handles.tip_transform(axis),
-            color,
-        });
-    }
+    arrows(view, handles, &mut scene.overlays);
     let requested = view.requested.as_vec3();
     if requested.distance(handles.centre) > 1e-6 {
         scene.meshes.push(MeshInstance {
@@ -343,6 +440,7 @@ mod tests {
     ) -> SceneView<'a> {
         SceneView {
             robot: &package.robot,
+            robot_id: &package.spec.id,
             frames,
             env,
             handles: Handles {
@@ -350,12 +448,15 @@ mod tests {
                 centre: env.target_box.centre().as_vec3(),
                 radius: 0.01,
             },
+            obstacle_handles: None,
             requested: env.target_box.centre(),
             verdict: FollowVerdict::Reached,
             highlighted: None,
             options,
             grid: Grid::default(),
             camera: CameraMatrices::default(),
+            plan: None,
+            map: None,
         }
     }
 
@@ -365,8 +466,9 @@ mod tests {
         let env = package.spec.env(EnvId::E1).unwrap();
         let frames = package.robot.forward_kinematics(&env.home).unwrap();
         let scene = build(&view_of(&package, env, &frames, ViewOptions::default()));
-        let visuals = package.robot.visuals().len();
-        assert_eq!(scene.meshes.len(), visuals);
+        let mut look = Vec::new();
+        crate::look::robot_meshes(&package.robot, "ur3", &frames, &mut look);
+        assert_eq!(scene.meshes, look, "the procedural robot, nothing else");
         // The target sphere and its three arrows (shaft + tip each), on top.
         assert_eq!(scene.overlays.len(), 1 + 6);
         assert_eq!(scene.clear_color, BACKGROUND);
@@ -475,6 +577,51 @@ mod tests {
             "the z shaft and tip"
         );
         assert!(scene.lines.iter().any(|l| l.color == TARGET_UNREACHABLE));
+    }
+
+    #[test]
+    fn plans_obstacle_handles_and_the_success_map_are_drawn() {
+        let package = robots::builtin("ur3").unwrap();
+        let e2 = package.spec.env(EnvId::E2).unwrap();
+        let frames = package.robot.forward_kinematics(&e2.home).unwrap();
+        let mut view = view_of(&package, e2, &frames, ViewOptions::default());
+        let obstacle = e2.obstacle.unwrap().centre.as_vec3();
+        view.obstacle_handles = Some(Handles {
+            subject: Subject::Obstacle,
+            centre: obstacle,
+            radius: 0.01,
+        });
+        view.highlighted = Some(Handle::new(Subject::Obstacle, Part::Axis(0)));
+        view.plan = Some(PlanMarks {
+            path: vec![[0.3, 0.0, 0.1], [0.31, 0.0, 0.1], [0.32, 0.01, 0.1]],
+            outcome: Outcome::ObstacleCollision,
+            done: 1,
+        });
+        let scene = build(&view);
+        // Target and obstacle: seven overlays each, minus the obstacle's own sphere (a mesh).
+        assert_eq!(scene.overlays.len(), 7 + 6);
+        let highlighted = scene.overlays.iter().filter(|m| m.color == HIGHLIGHT);
+        assert_eq!(highlighted.count(), 2, "the obstacle's x shaft and tip");
+        let path: Vec<&Line> = scene
+            .lines
+            .iter()
+            .filter(|l| l.color[..3] == PATH_FAILED[..3])
+            .collect();
+        assert_eq!(path.len(), 2);
+        assert_eq!(path[0].color[3], PLAYED_ALPHA, "the first step was played");
+        assert_eq!(path[1].color, PATH_FAILED);
+        let dots = scene
+            .meshes
+            .iter()
+            .filter(|m| m.color[..3] == PATH_FAILED[..3])
+            .count();
+        assert_eq!(dots, 2);
+        assert!(
+            scene
+                .meshes
+                .iter()
+                .all(|m| m.color[..3] != PATH_REACHED[..3])
+        );
     }
 
     #[test]

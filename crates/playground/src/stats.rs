@@ -15,8 +15,11 @@ pub struct FrameStats {
 pub struct FrameSummary {
     /// Frames in the window.
     pub frames: usize,
-    /// Mean CPU time per frame (scene, upload, encode, submit, present), ms.
+    /// Mean CPU time per frame (the driver's update, planning, readouts, scene, upload,
+    /// encode, submit, present), ms.
     pub cpu_mean_ms: f64,
+    /// Median CPU time per frame, ms.
+    pub cpu_median_ms: f64,
     /// 95th percentile of the CPU time, ms.
     pub cpu_p95_ms: f64,
     /// Longest CPU time, ms.
@@ -60,6 +63,7 @@ impl FrameStats {
         Some(FrameSummary {
             frames: n,
             cpu_mean_ms: cpu.iter().sum::<f64>() / n as f64,
+            cpu_median_ms: cpu[(n - 1) / 2],
             cpu_p95_ms: p95,
             cpu_max_ms: cpu[n - 1],
             interval_mean_ms: interval,
@@ -88,6 +92,7 @@ mod tests {
         assert!((s.interval_mean_ms - 16.0).abs() < 1e-9);
         assert!((s.fps - 62.5).abs() < 1e-9);
         assert_eq!(s.cpu_max_ms, 10.0);
+        assert_eq!(s.cpu_median_ms, 1.0);
         // 6 of 120 frames (5 %) took 10 ms: the 95th percentile (nearest rank) is still 1 ms.
         assert_eq!(s.cpu_p95_ms, 1.0);
         stats.clear();

@@ -21,9 +21,20 @@ impl Playground {
         }
     }
 
-    /// The handles of every draggable subject in the scene (today the target's only).
+    /// The obstacle's handles (E2), the same size as the target's.
+    pub fn obstacle_handles(&self) -> Option<Handles> {
+        let target = self.handles();
+        self.obstacle().map(|centre| Handles {
+            subject: Subject::Obstacle,
+            centre: centre.as_vec3(),
+            ..target
+        })
+    }
+
+    /// The handles of every draggable subject in the scene: the target's, and the obstacle's
+    /// in E2.
     pub fn all_handles(&self) -> impl Iterator<Item = Handles> {
-        std::iter::once(self.handles())
+        std::iter::once(self.handles()).chain(self.obstacle_handles())
     }
 
     /// The handle `ray` hits first, with the handles it belongs to.
@@ -43,10 +54,10 @@ impl Playground {
     }
 
     /// Moves `subject` to `position`, as dragging one of its handles does; returns whether
-    /// anything moved (redraw).
+    /// anything moved (redraw). Moving a missing obstacle (E1) moves nothing.
     ///
     /// # Errors
-    /// For the target, as [`set_target`](Self::set_target).
+    /// As [`set_target`](Self::set_target) and [`set_obstacle`](Self::set_obstacle).
     pub fn move_subject(
         &mut self,
         subject: Subject,
@@ -54,13 +65,8 @@ impl Playground {
     ) -> Result<bool, PlaygroundError> {
         match subject {
             Subject::Target => self.set_target(position).map(|_| true),
-            Subject::Obstacle => match self.env.obstacle.as_mut() {
-                Some(obstacle) if position.is_finite() => {
-                    obstacle.centre = position;
-                    Ok(true)
-                }
-                _ => Ok(false),
-            },
+            Subject::Obstacle if self.env.obstacle.is_none() => Ok(false),
+            Subject::Obstacle => self.set_obstacle(position),
         }
     }
 
@@ -298,8 +304,9 @@ mod tests {
             "moving a missing obstacle moves nothing"
         );
         // An environment with an obstacle: its drag moves the obstacle, not the target.
-        let e2 = p.package.spec.env(robots::EnvId::E2).unwrap().clone();
-        p.env.obstacle = e2.obstacle;
+        p.set_env(robots::EnvId::E2).unwrap();
+        assert_eq!(p.all_handles().count(), 2);
+        let target = p.target();
         let to = DVec3::new(0.3, 0.1, 0.2);
         assert!(p.move_subject(Subject::Obstacle, to).unwrap());
         assert_eq!(p.subject_position(Subject::Obstacle), Some(to));

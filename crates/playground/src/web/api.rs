@@ -4,15 +4,48 @@
 use std::rc::Rc;
 
 use glam::DVec3;
-use js_sys::{Array, Object, Reflect};
+use js_sys::{Array, Object, Promise, Reflect};
 use wasm_bindgen::JsCast as _;
 use wasm_bindgen::prelude::{JsError, JsValue, wasm_bindgen};
+use wasm_bindgen_futures::future_to_promise;
 use web_sys::HtmlOptionElement;
 
 use super::frame::Shared;
 use super::messages::stopped;
+use super::policies;
+use super::state::{map_info, metrics, object, plan_info, policy_info};
 use super::{WebApp, js_error};
-use crate::{PlaygroundError, ViewOptions};
+use crate::{Mode, PlaygroundError, ViewOptions};
+
+/// The speeds the page offers (`setSpeed` accepts any in between).
+pub(super) const SPEEDS: (f64, f64) = (0.25, 8.0);
+
+/// A JS `Error` with `message` (what promises reject with).
+fn error(message: &str) -> JsValue {
+    JsError::new(message).into()
+}
+
+/// `[x, y, z]` from a script: an array of three finite numbers, else an error naming `call`.
+fn xyz(call: &str, value: &JsValue) -> Result<DVec3, JsError> {
+    let bad = || {
+        JsError::new(&format!(
+            "{call} takes [x, y, z] (three finite numbers, metres), got {}",
+            js_sys::JSON::stringify(value)
+                .ok()
+                .and_then(|s| s.as_string())
+                .unwrap_or_else(|| format!("{value:?}"))
+        ))
+    };
+    let array = value.dyn_ref::<Array>().ok_or_else(bad)?;
+    if array.length() != 3 {
+        return Err(bad());
+    }
+    let v: Vec<f64> = array.iter().filter_map(|x| x.as_f64()).collect();
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(DVec3::new(x, y, z)),
+        _ => Err(bad()),
+    }
+}
 
 /// The playground's JavaScript API, published as `window.reachlab` by `web/main.js`: for
 /// tests, and for teaching labs that script the page from the console.
@@ -70,7 +103,9 @@ impl WebHandle {
     /// its target box; returns the new state. Throws for an unknown id (the robot stays).
     #[wasm_bindgen(js_name = setRobot)]
     pub fn set_robot(&self, id: &str) -> Result<JsValue, JsError> {
-        self.apply(|app| app.set_robot(id))
+        let state = self.apply(|app| app.set_robot(id))?;
+        policies::ensure_in_background(&self.shared);
+        Ok(state)
     }
 
     /// Moves the target to `[x, y, z]` (clamped into the search box) and lets the robot follow
@@ -128,9 +163,10 @@ impl WebHandle {
         self.shared.set_continuous(continuous);
     }
 
-    /// Timing of the last (up to) 120 frames: `{ frames, cpuMeanMs, cpuP95Ms, cpuMaxMs,
-    /// intervalMeanMs, fps }` (CPU time: scene, upload, encoding, submit, present; interval:
-    /// between frame starts), or `null` before the first frame.
+    /// Timing of the last (up to) 120 frames drawn: `{ frames, cpuMeanMs, cpuMedianMs,
+    /// cpuP95Ms, cpuMaxMs, intervalMeanMs, fps }` (CPU time: the whole animation-frame
+    /// callback — playback, planning, success map, readouts, scene, upload, encoding, submit,
+    /// present; interval: between frame starts), or `null` before the first frame.
     #[wasm_bindgen(js_name = frameStats)]
     pub fn frame_stats(&self) -> Result<JsValue, JsError> {
         let Some(s) = self.shared.app.borrow().stats.summary() else {
@@ -140,6 +176,7 @@ impl WebHandle {
         for (key, value) in [
             ("frames", s.frames as f64),
             ("cpuMeanMs", s.cpu_mean_ms),
+            ("cpuMedianMs", s.cpu_median_ms),
             ("cpuP95Ms", s.cpu_p95_ms),
             ("cpuMaxMs", s.cpu_max_ms),
             ("intervalMeanMs", s.interval_mean_ms),
@@ -180,66 +217,303 @@ impl WebHandle {
             .map_err(|e| JsError::new(&e.to_string()))?;
         self.state()
     }
-}
 
-impl WebApp {
-    /// `window.reachlab.state()`.
-    fn state(&self) -> Result<JsValue, JsValue> {
-        let p = &self.playground;
-        let viewport = self.viewport();
-        let screen = |world: DVec3| -> JsValue {
-            p.screen_position(world, viewport)
-                .map_or(JsValue::NULL, |s| {
-                    numbers(&[f64::from(s.x), f64::from(s.y)])
-                })
-        };
-        let report = p.report();
-        let options = p.options();
-        let state = Object::new();
-        let set = |key: &str, value: JsValue| Reflect::set(&state, &key.into(), &value).map(drop);
-        set("robot", p.robot_id().into())?;
-        set("robotName", p.robot_name().into())?;
-        set("backend", self.gpu.backend.id().into())?;
-        set("frames", (self.frames as f64).into())?;
-        set(
-            "firstFrameMs",
-            self.first_frame_ms.map_or(JsValue::NULL, JsValue::from),
-        )?;
-        set("joints", numbers(p.joints()))?;
-        set(
-            "jointNames",
-            p.robot()
-                .joints()
-                .iter()
-                .map(|j| JsValue::from_str(j.name()))
-                .collect::<Array>()
-                .into(),
-        )?;
-        set("ee", numbers(&p.ee_position().to_array()))?;
-        set("target", numbers(&p.target().to_array()))?;
-        set("requestedTarget", numbers(&report.requested.to_array()))?;
-        set("distance", p.distance_to_target().into())?;
-        set("ik", p.verdict().as_str().into())?;
-        set("converged", report.converged.into())?;
-        set("clamped", report.clamped.into())?;
-        set("showColliders", options.colliders.into())?;
-        set("showRobot", options.robot.into())?;
-        set("targetScreen", screen(p.target()))?;
-        set("eeScreen", screen(p.ee_position()))?;
-        set(
-            "canvasSize",
-            numbers(&[f64::from(viewport.0), f64::from(viewport.1)]),
-        )?;
-        set("status", p.status_line(self.gpu.backend.label()).into())?;
-        set("stopped", stopped().into())?;
-        Ok(state.into())
+    /// A promise of `work` on the page, resolving to the state after it (rejecting with an
+    /// `Error` on failure).
+    fn promise<F>(&self, work: impl FnOnce(Rc<Shared>) -> F + 'static) -> Promise
+    where
+        F: Future<Output = Result<(), String>> + 'static,
+    {
+        let shared = Rc::clone(&self.shared);
+        future_to_promise(async move {
+            if stopped() {
+                return Err(error("the playground has stopped; reload the page"));
+            }
+            work(Rc::clone(&shared)).await.map_err(|e| error(&e))?;
+            let state = shared.app.borrow().state();
+            state
+        })
     }
 }
 
-fn numbers(values: &[f64]) -> JsValue {
-    values
-        .iter()
-        .map(|&v| JsValue::from_f64(v))
-        .collect::<Array>()
-        .into()
+#[wasm_bindgen]
+impl WebHandle {
+    /// Switches environment (`"e1"` or `"e2"`) and loads its default policy; resolves to the
+    /// state once the policy is loaded (or known to be missing). Rejects for an unknown id.
+    #[wasm_bindgen(js_name = setEnv, unchecked_return_type = "Promise<State>")]
+    pub fn set_env(&self, env: String) -> Promise {
+        self.promise(move |shared| async move {
+            let id = crate::share::parse_env(&env)
+                .ok_or_else(|| PlaygroundError::UnknownEnv { id: env.clone() }.to_string())?;
+            shared
+                .change(|app| app.set_env(id))
+                .map_err(|e| e.to_string())?;
+            policies::ensure(&shared).await.map(drop).or(Ok(()))
+        })
+    }
+
+    /// Chooses the policy `algo` (a folder name of the manifest's entries for the robot and
+    /// environment: `td3`, `ddpg`, `td3_her`, …), fetching it if needed; resolves to the state
+    /// once it plans. Rejects when there is no such policy or it fails to load (the page then
+    /// stays in IK mode and says why).
+    #[wasm_bindgen(js_name = setPolicy, unchecked_return_type = "Promise<State>")]
+    pub fn set_policy(&self, algo: String) -> Promise {
+        self.promise(move |shared| async move {
+            {
+                let mut app = shared.app.borrow_mut();
+                let (robot, env) = (
+                    app.playground.robot_id().to_owned(),
+                    app.playground.env_id(),
+                );
+                if let Some(manifest) = &app.policies.manifest {
+                    manifest
+                        .choose(&robot, env, Some(&algo))
+                        .map_err(|e| e.to_string())?;
+                }
+                app.policies.wanted = Some(algo);
+            }
+            match policies::ensure(&shared).await? {
+                Some(_) => Ok(()),
+                None => Err("no policy was loaded".to_owned()),
+            }
+        })
+    }
+
+    /// Switches mode: `"policy"` (the trained policy plans and the robot plays the plan;
+    /// fetches the policy if needed) or `"ik"` (IK follows the target at once). Rejects for an
+    /// unknown mode, and for `"policy"` where no policy exists for the robot and environment.
+    #[wasm_bindgen(js_name = setMode, unchecked_return_type = "Promise<State>")]
+    pub fn set_mode(&self, mode: String) -> Promise {
+        self.promise(move |shared| async move {
+            let mode = Mode::parse(&mode).map_err(|e| e.to_string())?;
+            shared
+                .change(|app| app.playground.set_mode(mode))
+                .map_err(|e| e.to_string())?;
+            if mode == Mode::Policy {
+                let loaded = policies::ensure(&shared).await?;
+                if loaded.is_none() {
+                    let app = shared.app.borrow();
+                    return Err(app.playground.no_policy().to_string());
+                }
+            }
+            Ok(())
+        })
+    }
+
+    /// Moves the obstacle (E2) to `[x, y, z]` (clamped into the search box); in Policy mode
+    /// the policy replans. Returns the state; throws for anything but three finite numbers,
+    /// and in E1.
+    #[wasm_bindgen(js_name = setObstacle, unchecked_return_type = "State")]
+    pub fn set_obstacle(&self, xyz_value: JsValue) -> Result<JsValue, JsError> {
+        let centre = xyz("setObstacle", &xyz_value)?;
+        self.apply(|app| app.playground.set_obstacle(centre).map(drop))
+    }
+
+    /// The plan the robot plays: `{ path, steps, outcome, reward, summary, positionError,
+    /// target, obstacle, distances, rewards, observations, actions }`. Throws outside Policy
+    /// mode or before a policy is loaded.
+    #[wasm_bindgen(unchecked_return_type = "PlanInfo")]
+    pub fn plan(&self) -> Result<JsValue, JsError> {
+        let app = self.shared.app.borrow();
+        let plan = app
+            .playground
+            .plan()
+            .ok_or_else(|| JsError::new(&app.playground.no_policy().to_string()))?;
+        plan_info(plan).map_err(|e| JsError::new(&js_error(e)))
+    }
+
+    /// Plays (the clock runs); returns the state.
+    #[wasm_bindgen(unchecked_return_type = "State")]
+    pub fn play(&self) -> Result<JsValue, JsError> {
+        self.apply(|app| {
+            app.playground.clock_mut().set_paused(false);
+            Ok(())
+        })
+    }
+
+    /// Pauses (the robot stands where it is in the plan); returns the state.
+    #[wasm_bindgen(unchecked_return_type = "State")]
+    pub fn pause(&self) -> Result<JsValue, JsError> {
+        self.apply(|app| {
+            app.playground.clock_mut().set_paused(true);
+            Ok(())
+        })
+    }
+
+    /// Plays one step of the plan at once (meant for a paused clock); returns the state.
+    /// Throws outside Policy mode.
+    #[wasm_bindgen(js_name = stepOnce, unchecked_return_type = "State")]
+    pub fn step_once(&self) -> Result<JsValue, JsError> {
+        self.apply(|app| app.playground.step_once().map(drop))
+    }
+
+    /// Sets the playback speed (0.25 to 8; 1 = a step per 0.1 s); returns the state.
+    #[wasm_bindgen(js_name = setSpeed, unchecked_return_type = "State")]
+    pub fn set_speed(&self, speed: f64) -> Result<JsValue, JsError> {
+        if !(SPEEDS.0..=SPEEDS.1).contains(&speed) {
+            return Err(JsError::new(&format!(
+                "the speed must be {} to {}, got {speed}",
+                SPEEDS.0, SPEEDS.1
+            )));
+        }
+        self.apply(|app| app.playground.clock_mut().set_speed(speed))
+    }
+
+    /// The paper's Tables 5–6 test in the page: `n` episodes with targets from seeds `seed,
+    /// seed + 1, …` from the home joints, with the obstacle where it was trained, computed by
+    /// `eval::evaluate` exactly as `train eval --episodes n --seed seed` does. Fetches the
+    /// scene's policy if needed. Resolves to `{ episodes, successRate, meanReward,
+    /// meanEpisodeLength, meanAbsPositionError, policy, seed }`.
+    #[wasm_bindgen(js_name = runEpisodes, unchecked_return_type = "Promise<Metrics>")]
+    pub fn run_episodes(&self, n: f64, seed: f64) -> Promise {
+        let shared = Rc::clone(&self.shared);
+        future_to_promise(async move {
+            let valid = |x: f64| x.is_finite() && x >= 0.0 && x.fract() == 0.0 && x < 2f64.powi(53);
+            if !valid(n) || !valid(seed) {
+                return Err(error(&format!(
+                    "runEpisodes takes an episode count and a seed (whole numbers), got {n}, {seed}"
+                )));
+            }
+            if policies::ensure(&shared)
+                .await
+                .map_err(|e| error(&e))?
+                .is_none()
+            {
+                let app = shared.app.borrow();
+                return Err(error(&app.playground.no_policy().to_string()));
+            }
+            let app = shared.app.borrow();
+            let policy = app
+                .playground
+                .policy()
+                .ok_or_else(|| error(&app.playground.no_policy().to_string()))?;
+            let (m, _) = policy
+                .planner()
+                .evaluate(n as usize, seed as u64)
+                .map_err(|e| error(&e.to_string()))?;
+            metrics(
+                &m,
+                &[
+                    ("policy", policy.planner().id().into()),
+                    ("seed", seed.into()),
+                ],
+            )
+        })
+    }
+
+    /// Starts the demo loop (random targets from the target box, seeds from `state().seed`,
+    /// each episode from the home joints: the paper's test, live); returns the state.
+    #[wasm_bindgen(js_name = startDemo, unchecked_return_type = "State")]
+    pub fn start_demo(&self) -> Result<JsValue, JsError> {
+        self.apply(|app| app.playground.start_demo())
+    }
+
+    /// Stops the demo loop after the episode in flight; returns the state.
+    #[wasm_bindgen(js_name = stopDemo, unchecked_return_type = "State")]
+    pub fn stop_demo(&self) -> Result<JsValue, JsError> {
+        self.apply(|app| {
+            app.playground.stop_demo();
+            Ok(())
+        })
+    }
+
+    /// Moves the target to a random point of the target box (the target the environment
+    /// draws for the next seed); returns the state.
+    #[wasm_bindgen(js_name = randomTarget, unchecked_return_type = "State")]
+    pub fn random_target(&self) -> Result<JsValue, JsError> {
+        self.apply(|app| app.playground.random_target().map(drop))
+    }
+
+    /// Sets the first seed of the demo loop and of random targets; returns the state.
+    #[wasm_bindgen(js_name = setSeed, unchecked_return_type = "State")]
+    pub fn set_seed(&self, seed: f64) -> Result<JsValue, JsError> {
+        if !(seed.is_finite() && seed >= 0.0 && seed.fract() == 0.0 && seed < 2f64.powi(53)) {
+            return Err(JsError::new(&format!(
+                "the seed must be a whole number from 0, got {seed}"
+            )));
+        }
+        self.apply(|app| {
+            app.playground.set_seed(seed as u64);
+            Ok(())
+        })
+    }
+
+    /// Shows or hides the success map (`z`: the slice's height, inside the target box; left
+    /// out: where it is); returns the state. It fills in over the next frames.
+    #[wasm_bindgen(js_name = showSuccessMap, unchecked_return_type = "State")]
+    pub fn show_success_map(&self, show: bool, z: Option<f64>) -> Result<JsValue, JsError> {
+        self.apply(|app| {
+            if let Some(z) = z {
+                app.playground.set_success_map_z(z)?;
+            }
+            app.playground.show_success_map(show);
+            Ok(())
+        })
+    }
+
+    /// The success map as far as it is computed: `{ shown, z, total, done, reached, points:
+    /// [{ target, outcome, steps }] }`.
+    #[wasm_bindgen(js_name = successMap, unchecked_return_type = "SuccessMapInfo")]
+    pub fn success_map(&self) -> Result<JsValue, JsError> {
+        let app = self.shared.app.borrow();
+        let p = &app.playground;
+        map_info(p.success_map_shown(), p.success_map_z(), p.success_map())
+            .map_err(|e| JsError::new(&js_error(e)))
+    }
+
+    /// The policies shipped with the site (`policies/manifest.json`), all robots.
+    #[wasm_bindgen(unchecked_return_type = "PolicyInfo[]")]
+    pub fn policies(&self) -> Result<JsValue, JsError> {
+        let app = self.shared.app.borrow();
+        let list = Array::new();
+        for entry in app.policies.manifest.iter().flat_map(|m| &m.policies) {
+            list.push(&policy_info(entry).map_err(|e| JsError::new(&js_error(e)))?);
+        }
+        Ok(list.into())
+    }
+
+    /// Where world point `[x, y, z]` appears in the canvas (CSS pixels), `null` behind the
+    /// camera: for scripts that point the mouse at a path.
+    #[wasm_bindgen(unchecked_return_type = "[number, number] | null")]
+    pub fn project(&self, point: JsValue) -> Result<JsValue, JsError> {
+        let p = xyz("project", &point)?;
+        let app = self.shared.app.borrow();
+        Ok(app
+            .playground
+            .screen_position(p, app.viewport())
+            .map_or(JsValue::NULL, |s| {
+                super::state::numbers(&[f64::from(s.x), f64::from(s.y)])
+            }))
+    }
+
+    /// The link that restores this scene (robot, env, algo, mode, target, obstacle, seed), as
+    /// the "copy link" control writes it.
+    pub fn link(&self) -> Result<String, JsError> {
+        self.shared
+            .app
+            .borrow()
+            .link()
+            .map_err(|e| JsError::new(&js_error(e)))
+    }
+
+    /// Benchmark hook: `steps` environment steps with the scene's policy (forward pass, IK,
+    /// collision checks), from seeded episodes, each timed with `performance.now()`, and
+    /// `plans` plans of exactly 100 steps each. Returns `{ stepMs: [...], batchMs: [...]
+    /// (10 steps each), planMs: [...] }`.
+    pub fn benchmark(&self, steps: u32, plans: u32) -> Result<JsValue, JsError> {
+        let app = self.shared.app.borrow();
+        let policy = app
+            .playground
+            .policy()
+            .ok_or_else(|| JsError::new(&app.playground.no_policy().to_string()))?;
+        let now = || app.now();
+        let timings = crate::bench::run(policy.planner(), steps as usize, plans as usize, &now)
+            .map_err(|e| JsError::new(&e.to_string()))?;
+        object(&[
+            ("stepMs", super::state::numbers(&timings.step_ms)),
+            ("batchMs", super::state::numbers(&timings.batch_ms)),
+            ("planMs", super::state::numbers(&timings.plan_ms)),
+        ])
+        .map_err(|e| JsError::new(&js_error(e)))
+    }
 }

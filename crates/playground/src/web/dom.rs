@@ -41,7 +41,7 @@ pub(super) struct Slider {
 /// The page's elements.
 pub(super) struct Dom {
     pub(super) window: Window,
-    document: Document,
+    pub(super) document: Document,
     pub(super) canvas: HtmlCanvasElement,
     pub(super) robot: HtmlSelectElement,
     pub(super) joints: HtmlElement,
@@ -52,7 +52,8 @@ pub(super) struct Dom {
     status: HtmlElement,
 }
 
-fn element<T: wasm_bindgen::JsCast>(document: &Document, id: &str) -> Result<T, String> {
+/// The element `#id` of `document`, of type `T`.
+pub(super) fn element<T: wasm_bindgen::JsCast>(document: &Document, id: &str) -> Result<T, String> {
     document
         .get_element_by_id(id)
         .ok_or_else(|| format!("the page has no element #{id}"))?

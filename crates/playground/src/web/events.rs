@@ -14,7 +14,7 @@ use super::messages::{Level, show_message, stop, stopped};
 use crate::PointerButton;
 
 /// Adds a listener that lives as long as the page.
-fn listen<E: wasm_bindgen::convert::FromWasmAbi + 'static>(
+pub(super) fn listen<E: wasm_bindgen::convert::FromWasmAbi + 'static>(
     target: &web_sys::EventTarget,
     event: &str,
     passive: bool,
@@ -124,7 +124,9 @@ pub(super) fn wire(shared: &Rc<Shared>) -> Result<(), JsValue> {
     listen(&robot, "change", true, move |_: Event| {
         let id = select.value();
         w(&|s| {
-            s.change(|app| app.set_robot(&id)).ok();
+            if s.change(|app| app.set_robot(&id)).is_ok() {
+                super::policies::ensure_in_background(s);
+            }
         });
     })?;
 
@@ -187,5 +189,5 @@ pub(super) fn wire(shared: &Rc<Shared>) -> Result<(), JsValue> {
     listen(&window, "resize", true, move |_: Event| {
         w(&|s| s.request_redraw());
     })?;
-    Ok(())
+    super::controls::wire(shared)
 }

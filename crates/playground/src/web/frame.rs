@@ -15,6 +15,35 @@ use crate::PlaygroundError;
 /// The `requestAnimationFrame` callback (its argument: the frame's timestamp, milliseconds).
 type FrameCallback = Closure<dyn FnMut(f64)>;
 
+/// Milliseconds of each frame the success map may plan for.
+const MAP_BUDGET_MS: f64 = 6.0;
+
+impl WebApp {
+    /// Plans success-map points for up to [`MAP_BUDGET_MS`]; returns whether any were added.
+    fn fill_map(&mut self) -> bool {
+        if !self.playground.success_map_shown() {
+            return false;
+        }
+        let deadline = self.now() + MAP_BUDGET_MS;
+        let mut planned = 0;
+        loop {
+            match self.playground.fill_success_map(1) {
+                Ok(0) => break,
+                Ok(n) => planned += n,
+                Err(e) => {
+                    show_message(Level::Warning, &format!("The success map stopped: {e}"));
+                    self.playground.show_success_map(false);
+                    break;
+                }
+            }
+            if self.now() >= deadline {
+                break;
+            }
+        }
+        planned > 0
+    }
+}
+
 /// The state the page's callbacks share, plus the frame loop.
 pub(super) struct Shared {
     window: Window,
@@ -90,15 +119,21 @@ impl Shared {
         }
         let (missed, moving) = {
             let mut app = self.app.borrow_mut();
+            let start = app.now();
             let moved = app.playground.update(now_ms).unwrap_or_else(|e| {
                 show_message(Level::Warning, &e.to_string());
                 false
             });
-            if moved {
+            if moved && app.first_motion_ms.is_none() && app.playground.policy_active() {
+                app.first_motion_ms = Some(app.now());
+            }
+            let mapped = app.fill_map();
+            if moved || mapped {
                 app.sync();
             }
-            let missed = if self.dirty.replace(false) || moved || self.continuous.get() {
-                match app.draw() {
+            let redraw = self.dirty.replace(false) || moved || mapped;
+            let missed = if redraw || self.continuous.get() {
+                match app.draw(start) {
                     Ok(drawn) => !drawn,
                     Err(e) => {
                         stop(&format!("Drawing failed: {e}. Reload the page."));

@@ -26,8 +26,10 @@ pub(super) enum Level {
     Error,
 }
 
-/// Shows `text` in the page's message box and logs it to the console. Works from anywhere
-/// (panic hook, GPU callbacks): it looks the element up afresh.
+/// Shows `text` in the page's message box and logs it to the console. A warning shown while
+/// another warning is on screen is added below it (several URL parameters can be wrong at
+/// once); an error replaces what is there. Works from anywhere (panic hook, GPU callbacks): it
+/// looks the element up afresh.
 pub(super) fn show_message(level: Level, text: &str) {
     match level {
         Level::Warning => web_sys::console::warn_1(&JsValue::from_str(text)),
@@ -39,7 +41,18 @@ pub(super) fn show_message(level: Level, text: &str) {
     else {
         return;
     };
-    element.set_text_content(Some(text));
+    let shown = element
+        .dyn_ref::<HtmlElement>()
+        .is_some_and(|e| !e.hidden())
+        .then(|| element.text_content())
+        .flatten()
+        .filter(|_| level == Level::Warning && element.class_name() == "message warning");
+    let text = match shown {
+        Some(old) if old.lines().any(|line| line == text) => old,
+        Some(old) => format!("{old}\n{text}"),
+        None => text.to_owned(),
+    };
+    element.set_text_content(Some(&text));
     element.set_class_name(match level {
         Level::Warning => "message warning",
         Level::Error => "message error",

@@ -23,6 +23,8 @@
 //! | `frame.rs` | the `requestAnimationFrame` loop and the state the callbacks share |
 //! | `api.rs` | [`WebHandle`], the `window.reachlab` API |
 //! | `messages.rs` | warnings and errors on the page, the panic hook, the stop switch |
+//! | `panel.rs` | the Policy mode's controls and readouts (chart, outcome, vectors, map) |
+//! | `policies.rs` | the manifest, fetching and loading policies, their status |
 //!
 //! # Failures
 //! - a panic shows its message on the page (and in the console, with a stack trace) and stops
@@ -31,16 +33,28 @@
 //!   a lost surface) shows a message instead of leaving a frozen canvas;
 //! - errors from controls and scripts are shown on the page (and thrown to the script).
 //!
+//! # Policies
+//! At start the page reads `policies/manifest.json` and fetches the scene's policy (the one
+//! `?algo=` names, else the default): `policy.json` and its weights, relative URLs, never part
+//! of the wasm. The panel says when it is loading, loaded, missing for the robot and
+//! environment, or broken (the page then stays in IK mode). See `policies.rs`.
+//!
 //! # URL parameters
-//! `?robot=<id>` (one of [`robots::BUILTIN`]); `?backend=webgl2` or `?backend=webgpu` forces a
-//! backend (default: WebGPU when an adapter exists, else WebGL2).
+//! `?robot=<id>` (one of [`robots::BUILTIN`]), `&env=e1|e2`, `&algo=<policy folder>`,
+//! `&mode=policy|ik`, `&target=x,y,z`, `&obstacle=x,y,z`, `&seed=<n>` ([`crate::share`]; an
+//! unknown value shows a message and falls back); `?backend=webgl2` or `?backend=webgpu`
+//! forces a backend (default: WebGPU when an adapter exists, else WebGL2).
 
 mod api;
+mod controls;
 mod dom;
 mod events;
 mod frame;
 mod gpu;
 mod messages;
+mod panel;
+mod policies;
+mod state;
 
 use render::wgpu;
 use wasm_bindgen::JsCast as _;
@@ -53,16 +67,23 @@ use frame::Shared;
 use gpu::Gpu;
 use messages::{Level, hide_message, install_panic_hook, show_message, stop};
 
+use crate::share::Scene;
 use crate::stats::FrameStats;
-use crate::{Playground, PlaygroundError, resolve_robot_id, robot_display_name};
+use crate::{Mode, Playground, PlaygroundError, robot_display_name};
+use panel::Panel;
+use policies::Policies;
 
 /// Everything the page's callbacks share.
 struct WebApp {
     playground: Playground,
     gpu: Gpu,
     dom: Dom,
+    panel: Panel,
+    policies: Policies,
     frames: u64,
     first_frame_ms: Option<f64>,
+    /// `performance.now()` when the policy first moved the robot along a plan.
+    first_motion_ms: Option<f64>,
     stats: FrameStats,
 }
 
@@ -72,9 +93,9 @@ impl WebApp {
         self.dom.window.performance().map_or(0.0, |p| p.now())
     }
 
-    /// Draws a frame; `Ok(false)`: no surface texture this time.
-    fn draw(&mut self) -> Result<bool, String> {
-        let start = self.now();
+    /// Draws a frame; `Ok(false)`: no surface texture this time. `start`: when the frame's
+    /// work began (its CPU time is counted from there).
+    fn draw(&mut self, start: f64) -> Result<bool, String> {
         let (css, device) = self.dom.canvas_size();
         if (self.dom.canvas.width(), self.dom.canvas.height()) != device {
             self.dom.canvas.set_width(device.0);
@@ -91,9 +112,37 @@ impl WebApp {
         Ok(true)
     }
 
-    /// Puts the controls and the status line in line with the playground.
+    /// Puts the controls, the panel and the status line in line with the playground.
     fn sync(&self) {
         self.dom.sync(&self.playground, self.gpu.backend);
+        self.panel.sync(&self.playground, &self.policies);
+    }
+
+    /// The link that restores the scene.
+    fn link(&self) -> Result<String, JsValue> {
+        let location = self.dom.window.location();
+        Ok(format!(
+            "{}{}{}",
+            location.origin()?,
+            location.pathname()?,
+            self.scene().query()
+        ))
+    }
+
+    /// The scene as a link would restore it.
+    fn scene(&self) -> Scene {
+        let p = &self.playground;
+        Scene {
+            robot: p.robot_id().to_owned(),
+            env: p.env_id(),
+            algo: p
+                .policy()
+                .and_then(|d| d.planner().id().rsplit('/').next().map(str::to_owned)),
+            mode: Some(p.mode()),
+            target: Some(p.requested_target()),
+            obstacle: p.obstacle().filter(|_| p.obstacle_moved()),
+            seed: p.seed(),
+        }
     }
 
     /// The canvas's CSS size: the viewport of pointer events.
@@ -105,14 +154,33 @@ impl WebApp {
     /// parameters stay).
     fn set_robot(&mut self, id: &str) -> Result<(), PlaygroundError> {
         self.playground.set_robot(id)?;
-        if let Err(e) = self.dom.build_sliders(&self.playground) {
-            web_sys::console::error_2(&"rebuilding the joint sliders failed:".into(), &e);
-        }
+        self.scene_changed();
         if let Err(e) = self.dom.set_query("robot", id) {
             web_sys::console::warn_2(&"could not update the URL:".into(), &e);
         }
-        hide_message();
         Ok(())
+    }
+
+    /// Switches environment; keeps `?env=` in the URL in step.
+    fn set_env(&mut self, env: robots::EnvId) -> Result<(), PlaygroundError> {
+        self.playground.set_env(env)?;
+        self.scene_changed();
+        if let Err(e) = self.dom.set_query("env", env.as_str()) {
+            web_sys::console::warn_2(&"could not update the URL:".into(), &e);
+        }
+        Ok(())
+    }
+
+    /// After a robot or environment switch: new sliders, the default policy, no message.
+    fn scene_changed(&mut self) {
+        if let Err(e) = self.dom.build_sliders(&self.playground) {
+            web_sys::console::error_2(&"rebuilding the joint sliders failed:".into(), &e);
+        }
+        self.policies.wanted = None;
+        if self.policies.manifest.is_some() {
+            self.policies.status = policies::Status::NoneForScene;
+        }
+        hide_message();
     }
 }
 
@@ -138,8 +206,21 @@ async fn start_inner() -> Result<WebHandle, String> {
     let performance = dom.window.performance();
     let now = || performance.as_ref().map_or(0.0, |p| p.now());
     let started = now();
-    let (id, unknown) = resolve_robot_id(dom.query("robot").as_deref());
-    let playground = Playground::new(id).map_err(|e| e.to_string())?;
+    let (scene, mut notes) = Scene::parse(|name| dom.query(name));
+    let mut playground =
+        Playground::with_env(&scene.robot, scene.env).map_err(|e| e.to_string())?;
+    playground.set_seed(scene.seed);
+    playground
+        .set_mode(scene.mode.unwrap_or(Mode::Policy))
+        .map_err(|e| e.to_string())?;
+    if let Some(obstacle) = scene.obstacle {
+        if let Err(e) = playground.set_obstacle(obstacle) {
+            notes.push(format!("`obstacle=`: {e}; ignored"));
+        }
+    }
+    if let Some(target) = scene.target {
+        playground.set_target(target).map_err(|e| e.to_string())?;
+    }
     let names: Vec<(&'static str, String)> = robots::BUILTIN
         .iter()
         .map(|&id| (id, robot_display_name(id).unwrap_or_else(|| id.to_owned())))
@@ -163,27 +244,47 @@ async fn start_inner() -> Result<WebHandle, String> {
         now() - robot_loaded
     )));
 
+    let panel = Panel::find(&dom.document)?;
+    let mut policies = Policies::new();
+    policies.wanted = scene.algo.clone();
     let app = WebApp {
         playground,
         gpu,
         dom,
+        panel,
+        policies,
         frames: 0,
         first_frame_ms: None,
+        first_motion_ms: None,
         stats: FrameStats::default(),
     };
     app.sync();
     let shared = Shared::new(app);
     events::wire(&shared).map_err(js_error)?;
-    if let Some(error) = unknown {
-        show_message(
-            Level::Warning,
-            &format!(
-                "{error}. Showing the {} instead.",
-                shared.app.borrow().playground.robot_name()
-            ),
-        );
+    if !notes.is_empty() {
+        show_message(Level::Warning, &notes.join("\n"));
     }
     shared.request_redraw();
+    // The policy comes after the first frame: the page is usable (IK) while it loads. Without
+    // a target in the URL, the first plan goes to the demo's first random target (at home the
+    // tool already sits at the target box's centre: nothing would move).
+    let loader = std::rc::Rc::clone(&shared);
+    let random_first = scene.target.is_none();
+    wasm_bindgen_futures::spawn_local(async move {
+        policies::load_manifest(&loader).await;
+        match policies::ensure(&loader).await {
+            Ok(Some(_)) if random_first => {
+                loader
+                    .change(|app| match app.playground.policy_active() {
+                        true => app.playground.random_target().map(drop),
+                        false => Ok(()),
+                    })
+                    .ok();
+            }
+            Ok(_) => {}
+            Err(e) => web_sys::console::warn_1(&JsValue::from_str(&e)),
+        }
+    });
     Ok(WebHandle::new(shared))
 }
 
