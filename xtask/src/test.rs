@@ -1,6 +1,8 @@
 //! `cargo xtask test`: every test of the project, in one command, in this order:
 //!
-//! 0. `cargo fmt --all --check` and `cargo clippy --workspace --all-targets -- -D warnings`;
+//! 0. the dependency arrows against ARCHITECTURE.md (`cargo xtask arrows`, before installing
+//!    anything), then `cargo fmt --all --check` and
+//!    `cargo clippy --workspace --all-targets -- -D warnings`;
 //! 1. native: `cargo test --workspace` (unit tests, cross-crate tests in `tests/`, doc tests,
 //!    the offscreen GPU tests on Mesa's lavapipe);
 //! 2. wasm in Node: the same test bodies of the target-agnostic crates under
@@ -20,16 +22,19 @@ use std::process::Command;
 
 use anyhow::Result;
 
-use crate::{tools, web};
+use crate::{arrows, tools, web};
 
 /// Crates whose tests also run as wasm in Node.
 pub const WASM_NODE_PACKAGES: &[&str] = &[
     "kinematics",
+    "geometry",
     "robots",
     "collision",
     "gym",
     "env",
     "policy",
+    "eval",
+    "rl",
     "reachlab-tests",
 ];
 
@@ -39,6 +44,7 @@ pub const BROWSER_PACKAGES: &[&str] = &["render", "playground"];
 /// Installs what the tests need.
 pub fn setup(root: &Path) -> Result<()> {
     tools::debian(tools::BROWSER_PACKAGES)?;
+    tools::debian(tools::SLURM_PACKAGES)?;
     tools::lint_components()?;
     web::setup(root)?;
     tools::npm(&root.join("tests/e2e"))
@@ -53,6 +59,8 @@ fn require(cmd: &mut Command, name: &str) {
 
 /// Runs every test.
 pub fn run(root: &Path, args: &[String]) -> Result<()> {
+    // The dependency arrows first: a second, and nothing to install.
+    arrows::run(root)?;
     if !args.iter().any(|a| a == "--no-install") {
         setup(root)?;
     }
@@ -82,6 +90,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
         .args(["test", "--workspace"])
         .env("XDG_RUNTIME_DIR", &runtime_dir);
     require(&mut native, "REACHLAB_REQUIRE_ADAPTER");
+    require(&mut native, "REACHLAB_REQUIRE_SLURM");
     tools::run(native.current_dir(root))?;
 
     let mut wasm = Command::new("cargo");

@@ -236,7 +236,10 @@ fn fixed_bodies(robot: &Robot, frames: &Frames, palette: &Palette, out: &mut Vec
         if size.min_element() <= DEGENERATE {
             continue;
         }
-        let pose = affine_to_mat4(&(frames.get(collider.frame) * collider.offset));
+        let Some(frame) = frames.get(collider.frame) else {
+            continue;
+        };
+        let pose = affine_to_mat4(&(frame * collider.offset));
         let (wide, deep) = (size.x.max(size.y), size.x.min(size.y));
         let round = collider.frame == FrameRef::Base && wide < 1.3 * deep;
         let (shape, scale) = if round {
