@@ -371,6 +371,13 @@ mod tests {
         assert!(q.iter().zip(&m.from).any(|(a, b)| a != b));
         assert!(!arm.move_sample(n, &mut q));
         assert!(!arm.move_sample(0, &mut q[..1]));
+        // A recorded move replays with the same samples.
+        let mut replayed = vec![0.0; before.len()];
+        for i in [0, 1, n / 2, n - 1] {
+            assert!(arm.move_sample(i, &mut q) && arm.sample_of(&m, i, &mut replayed));
+            assert_eq!(q, replayed);
+        }
+        assert!(!arm.sample_of(&m, n, &mut replayed));
         // A command outside the search box does not move.
         env.reset(Some(1)).unwrap();
         env.step(&[0.5, 0.0, 0.0]).unwrap();

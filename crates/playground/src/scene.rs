@@ -192,7 +192,7 @@ fn plan_marks(plan: &PlanMarks, handle_radius: f32, scene: &mut Scene) {
         let r = if last && plan.outcome != Outcome::Reached {
             0.6 * handle_radius
         } else {
-            0.28 * handle_radius
+            0.35 * handle_radius
         };
         scene.meshes.push(MeshInstance {
             shape: Shape::Sphere,

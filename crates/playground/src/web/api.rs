@@ -74,6 +74,7 @@ impl WebHandle {
     /// "manual"), converged, clamped, showColliders, showRobot, targetScreen and eeScreen (CSS
     /// pixels in the canvas, or null), canvasSize, status (the status line), stopped (after a
     /// panic or a lost GPU) }`.
+    #[wasm_bindgen(unchecked_return_type = "State")]
     pub fn state(&self) -> Result<JsValue, JsError> {
         self.shared
             .app
@@ -83,6 +84,7 @@ impl WebHandle {
     }
 
     /// Ids and display names of the robots: `[{ id, name }, …]`.
+    #[wasm_bindgen(unchecked_return_type = "{ id: string; name: string }[]")]
     pub fn robots(&self) -> Result<JsValue, JsError> {
         let app = self.shared.app.borrow();
         let list = Array::new();
@@ -101,7 +103,7 @@ impl WebHandle {
 
     /// Switches to robot `id` (see `robots()`), at its home with the target at the centre of
     /// its target box; returns the new state. Throws for an unknown id (the robot stays).
-    #[wasm_bindgen(js_name = setRobot)]
+    #[wasm_bindgen(js_name = setRobot, unchecked_return_type = "State")]
     pub fn set_robot(&self, id: &str) -> Result<JsValue, JsError> {
         let state = self.apply(|app| app.set_robot(id))?;
         policies::ensure_in_background(&self.shared);
@@ -110,7 +112,7 @@ impl WebHandle {
 
     /// Moves the target to `[x, y, z]` (clamped into the search box) and lets the robot follow
     /// by IK; returns the new state (see `ik`, `clamped`, `converged`).
-    #[wasm_bindgen(js_name = setTarget)]
+    #[wasm_bindgen(js_name = setTarget, unchecked_return_type = "State")]
     pub fn set_target(&self, xyz: Vec<f64>) -> Result<JsValue, JsError> {
         let [x, y, z] = xyz[..] else {
             return Err(JsError::new(&format!(
@@ -122,13 +124,13 @@ impl WebHandle {
     }
 
     /// Sets every joint (clamped to its limits), as the sliders do; returns the new state.
-    #[wasm_bindgen(js_name = setJoints)]
+    #[wasm_bindgen(js_name = setJoints, unchecked_return_type = "State")]
     pub fn set_joints(&self, joints: Vec<f64>) -> Result<JsValue, JsError> {
         self.apply(|app| app.playground.set_joints(&joints))
     }
 
     /// Shows or hides the colliders' oriented boxes; returns the new state.
-    #[wasm_bindgen(js_name = showColliders)]
+    #[wasm_bindgen(js_name = showColliders, unchecked_return_type = "State")]
     pub fn show_colliders(&self, show: bool) -> Result<JsValue, JsError> {
         self.apply(|app| {
             app.playground.set_options(ViewOptions {
@@ -140,7 +142,7 @@ impl WebHandle {
     }
 
     /// Shows or hides the robot's visual geometry; returns the new state.
-    #[wasm_bindgen(js_name = showRobot)]
+    #[wasm_bindgen(js_name = showRobot, unchecked_return_type = "State")]
     pub fn show_robot(&self, show: bool) -> Result<JsValue, JsError> {
         self.apply(|app| {
             app.playground.set_options(ViewOptions {
@@ -152,6 +154,7 @@ impl WebHandle {
     }
 
     /// Home joints, target at the centre of the target box; returns the new state.
+    #[wasm_bindgen(unchecked_return_type = "State")]
     pub fn reset(&self) -> Result<JsValue, JsError> {
         self.apply(|app| app.playground.reset().map(drop))
     }
@@ -167,7 +170,7 @@ impl WebHandle {
     /// cpuP95Ms, cpuMaxMs, intervalMeanMs, fps }` (CPU time: the whole animation-frame
     /// callback — playback, planning, success map, readouts, scene, upload, encoding, submit,
     /// present; interval: between frame starts), or `null` before the first frame.
-    #[wasm_bindgen(js_name = frameStats)]
+    #[wasm_bindgen(js_name = frameStats, unchecked_return_type = "{ frames: number; cpuMeanMs: number; cpuMedianMs: number; cpuP95Ms: number; cpuMaxMs: number; intervalMeanMs: number; fps: number } | null")]
     pub fn frame_stats(&self) -> Result<JsValue, JsError> {
         let Some(s) = self.shared.app.borrow().stats.summary() else {
             return Ok(JsValue::NULL);
@@ -500,6 +503,9 @@ impl WebHandle {
     /// collision checks), from seeded episodes, each timed with `performance.now()`, and
     /// `plans` plans of exactly 100 steps each. Returns `{ stepMs: [...], batchMs: [...]
     /// (10 steps each), planMs: [...] }`.
+    #[wasm_bindgen(
+        unchecked_return_type = "{ stepMs: number[]; batchMs: number[]; planMs: number[] }"
+    )]
     pub fn benchmark(&self, steps: u32, plans: u32) -> Result<JsValue, JsError> {
         let app = self.shared.app.borrow();
         let policy = app

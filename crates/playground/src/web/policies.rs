@@ -140,6 +140,7 @@ pub(super) async fn load_manifest(shared: &Rc<Shared>) {
             app.policies.status = Status::NoManifest(text);
         }
     }
+    app.sync();
 }
 
 /// Makes the scene's policy (the one wanted, else the default) the playground's, fetching it
@@ -169,6 +170,7 @@ pub(super) async fn ensure(shared: &Rc<Shared>) -> Result<Option<String>, String
         let Some(entry) = entry else {
             app.policies.status = Status::NoneForScene;
             app.playground.clear_policy();
+            app.sync();
             return Ok(None);
         };
         if current_policy(&app) == Some(entry.id.as_str()) {
