@@ -111,7 +111,9 @@ pub fn copy_into_site(root: &Path, site: &Path) -> Result<Value> {
         let weights = meta["weights"]
             .as_str()
             .with_context(|| format!("{}: no `weights` file name", json_path.display()))?;
-        let her = algo.ends_with("_her") || !meta["recipe"]["hyperparameters"]["her"].is_null();
+        // `<algo>[_her][-<variant>]`, or the recipe's own HER settings.
+        let base = algo.split_once('-').map_or(algo, |(base, _)| base);
+        let her = base.ends_with("_her") || !meta["recipe"]["hyperparameters"]["her"].is_null();
         let dest = out_root.join(robot).join(env).join(algo);
         std::fs::create_dir_all(&dest).with_context(|| format!("creating {}", dest.display()))?;
         let mut files = Vec::new();

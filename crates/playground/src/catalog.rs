@@ -79,15 +79,29 @@ impl PolicyEntry {
             .fold((0, 0), |(raw, gz), f| (raw + f.bytes, gz + f.gzip_bytes))
     }
 
-    /// A label for the policy picker: `TD3 + HER`, `DDPG`.
-    pub fn label(&self) -> String {
-        let base = self.algo.strip_suffix("_her").unwrap_or(&self.algo);
-        let upper = base.to_ascii_uppercase();
-        if self.her {
-            format!("{upper} + HER")
-        } else {
-            upper
+    /// The folder name's parts: `<algo>[_her][-<variant>]` → (algorithm, HER, variant).
+    pub fn algo_parts(&self) -> (&str, bool, Option<&str>) {
+        let (base, variant) = match self.algo.split_once('-') {
+            Some((base, variant)) => (base, Some(variant)),
+            None => (self.algo.as_str(), None),
+        };
+        match base.strip_suffix("_her") {
+            Some(algo) => (algo, true, variant),
+            None => (base, self.her, variant),
         }
+    }
+
+    /// A label for the policy picker: `TD3`, `TD3 + HER`, `DDPG (200k)`.
+    pub fn label(&self) -> String {
+        let (algo, her, variant) = self.algo_parts();
+        let mut label = algo.to_ascii_uppercase();
+        if her {
+            label.push_str(" + HER");
+        }
+        if let Some(variant) = variant {
+            label.push_str(&format!(" ({variant})"));
+        }
+        label
     }
 }
 
@@ -125,14 +139,18 @@ impl Manifest {
         Ok(manifest)
     }
 
-    /// The policies for `robot` in `env`, the paper's algorithm first, then by name.
+    /// The policies for `robot` in `env`: the paper's algorithm without HER first (its own
+    /// recipe, then variants such as `ddpg-200k`), then the others by name.
     pub fn for_scene(&self, robot: &str, env: EnvId) -> Vec<&PolicyEntry> {
         let mut list: Vec<&PolicyEntry> = self
             .policies
             .iter()
             .filter(|p| p.robot == robot && p.env == env.as_str())
             .collect();
-        list.sort_by_key(|p| (p.algo != paper_algo(env), p.algo.clone()));
+        list.sort_by_key(|p| {
+            let (algo, her, _) = p.algo_parts();
+            (algo != paper_algo(env) || her, p.algo.clone())
+        });
         list
     }
 
@@ -178,7 +196,7 @@ mod tests {
     fn entry(robot: &str, env: &str, algo: &str) -> serde_json::Value {
         serde_json::json!({
             "id": format!("{robot}/{env}/{algo}"), "robot": robot, "env": env, "algo": algo,
-            "her": algo.ends_with("_her"), "path": format!("policies/{robot}/{env}/{algo}"),
+            "her": algo.contains("_her"), "path": format!("policies/{robot}/{env}/{algo}"),
             "weights": "actor.bpk",
             "files": [{"name": "policy.json", "bytes": 3000, "gzip_bytes": 1000},
                       {"name": "actor.bpk", "bytes": 543500, "gzip_bytes": 500000},
@@ -193,7 +211,8 @@ mod tests {
         let json = serde_json::json!({
             "format": MANIFEST_FORMAT,
             "policies": [entry("ur3", "e1", "sac"), entry("ur3", "e1", "td3"),
-                         entry("ur3", "e1", "td3_her"), entry("ur3", "e2", "ddpg"),
+                         entry("ur3", "e1", "td3_her"), entry("ur3", "e2", "ddpg_her"),
+                         entry("ur3", "e2", "ddpg-200k"), entry("ur3", "e2", "ddpg_her-200k"),
                          entry("abb_irb_120", "e1", "td3")]
         });
         Manifest::parse(&json.to_string()).unwrap()
@@ -212,9 +231,19 @@ mod tests {
             m.choose("ur3", EnvId::E1, None).unwrap().unwrap().algo,
             "td3"
         );
+        let e2: Vec<&str> = m
+            .for_scene("ur3", EnvId::E2)
+            .iter()
+            .map(|p| p.algo.as_str())
+            .collect();
+        assert_eq!(
+            e2,
+            ["ddpg-200k", "ddpg_her", "ddpg_her-200k"],
+            "a variant of the paper's first"
+        );
         assert_eq!(
             m.choose("ur3", EnvId::E2, None).unwrap().unwrap().algo,
-            "ddpg"
+            "ddpg-200k"
         );
         assert_eq!(
             m.choose("ur3", EnvId::E1, Some("sac")).unwrap().unwrap().id,
@@ -230,6 +259,15 @@ mod tests {
         assert_eq!(td3.transfer_size(), (546_500, 501_000));
         assert_eq!(td3.label(), "TD3");
         assert_eq!(m.get("ur3/e1/td3_her").unwrap().label(), "TD3 + HER");
+        assert_eq!(m.get("ur3/e2/ddpg-200k").unwrap().label(), "DDPG (200k)");
+        assert_eq!(
+            m.get("ur3/e2/ddpg_her-200k").unwrap().label(),
+            "DDPG + HER (200k)"
+        );
+        assert_eq!(
+            m.get("ur3/e2/ddpg_her-200k").unwrap().algo_parts(),
+            ("ddpg", true, Some("200k"))
+        );
     }
 
     #[test]
