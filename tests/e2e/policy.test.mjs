@@ -101,7 +101,7 @@ test('a mouse drag of the target updates the planned path, then the robot reache
   assert.equal(before.outcome, 'reached');
   const [tx, ty] = s.targetScreen;
   // Hold the button: while dragging the plan is a live preview and the robot waits.
-  await drag(page, [tx, ty], [tx - 40, ty - 25], { release: false });
+  await drag(page, [tx, ty], [tx + 90, ty + 10], { release: false });
   await page.waitForFunction(
     (old) => window.reachlab.plan().path.at(-1).some((v, i) => Math.abs(v - old[i]) > 0.005),
     before.path.at(-1),
@@ -125,7 +125,6 @@ test('a mouse drag of the target updates the planned path, then the robot reache
   assert.ok(norm(sub(planned.target, s.target)) < 1e-6, 'planned to the new target');
   assert.equal(planned.outcome, 'reached');
   // The README's screenshot: the planned path drawn, the robot at its start.
-  await page.waitForFunction((n) => window.reachlab.state().frames > n, s.frames);
   const shot = await page.locator('#playground-canvas').screenshot();
   fs.writeFileSync(path.join(artifactsDir, `plan-${backend}.png`), shot);
   const update = process.env.REACHLAB_UPDATE_SCREENSHOT;
@@ -135,8 +134,11 @@ test('a mouse drag of the target updates the planned path, then the robot reache
   }
   // Play it: the robot moves along the plan and ends at the target.
   await page.evaluate(() => window.reachlab.play());
-  await page.waitForFunction(() => window.reachlab.state().playing);
-  const done = await settled(page);
+  await page.waitForFunction((n) => {
+    const s = window.reachlab.state();
+    return s.stepsPlayed === n && !s.playing;
+  }, planned.steps);
+  const done = await state(page);
   console.log(`after playing: ${done.distance.toFixed(4)} m from the target, ${done.stepsPlayed} steps played`);
   assert.equal(done.stepsPlayed, planned.steps);
   assert.ok(done.distance < 0.01, `the tool is ${done.distance} m from the target`);
@@ -147,8 +149,11 @@ test('a mouse drag of the target updates the planned path, then the robot reache
 
 test('E2: a mouse drag of the obstacle onto the planned path changes the plan\'s outcome', async () => {
   const { page, context, errors } = await openPolicy('?robot=ur3&env=e2');
-  let s = await page.evaluate(() => window.reachlab.pause());
+  // From the home joints to the centre of the target box: a plan of several steps.
+  await page.evaluate(() => window.reachlab.pause());
+  let s = await page.evaluate(() => window.reachlab.reset());
   const plan = await page.evaluate(() => window.reachlab.plan());
+  assert.ok(plan.steps >= 3, `${plan.summary}`);
   assert.equal(plan.outcome, 'reached');
   assert.equal(s.obstacleMoved, false);
   // A point in the middle of the planned path, and a start beside it in the camera-facing
@@ -340,20 +345,25 @@ test('bad policy files show an error and the page stays usable in IK mode; bad i
 });
 
 test('a robot and environment without a policy say so and offer IK', async () => {
-  const { page, context } = await openPage(browser, server.url, '?robot=epson_ls3_b401s&env=e2');
-  const s = await settled(page);
-  const manifest = await page.evaluate(() => window.reachlab.policies());
-  if (manifest.some((p) => p.robot === 'epson_ls3_b401s' && p.env === 'e2')) {
-    console.log('SKIPPED: a policy for the Epson in E2 ships now');
-    await context.close();
-    return;
-  }
-  assert.equal(s.policyStatus, 'none');
+  // Whatever pretrained/ ships, the page is served a manifest without the Epson's E2 policies.
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+  const page = await context.newPage();
+  await page.route('**/policies/manifest.json', async (route) => {
+    const response = await route.fetch();
+    const manifest = await response.json();
+    manifest.policies = manifest.policies.filter((p) => !(p.robot === 'epson_ls3_b401s' && p.env === 'e2'));
+    await route.fulfill({ response, body: JSON.stringify(manifest) });
+  });
+  await page.goto(`${server.url}?robot=epson_ls3_b401s&env=e2`);
+  await page.waitForFunction(() => window.reachlab?.state().policyStatus === 'none', null, { timeout: 30_000 });
+  const s = await state(page);
   assert.equal(s.policyActive, false);
+  assert.equal(s.mode, 'ik');
   assert.match(await page.textContent('#policy-status'), /No trained policy for the Epson LS3-B401S \(SCARA\) in E2/);
   const moved = await page.evaluate(() => window.reachlab.setTarget(window.reachlab.state().target));
   assert.equal(moved.ik, 'reached', 'IK follows');
   const refused = await page.evaluate(() => window.reachlab.setMode('policy').then(() => null, (e) => e.message));
   assert.match(refused, /no policy is loaded for epson_ls3_b401s in e2/);
+  assert.equal((await state(page)).stopped, false);
   await context.close();
 });
