@@ -22,7 +22,7 @@ impl ModuleMapper for Half {
         let t = param.val();
         let shape = t.shape();
         let device = t.device();
-        let Ok(data) = t.into_data().into_vec::<f32>() else {
+        let Ok(data) = t.into_data().try_into_vec::<f32>() else {
             return param;
         };
         let rounded: Vec<f32> = data.iter().map(|&v| f16::from_f32(v).to_f32()).collect();

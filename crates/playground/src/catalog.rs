@@ -114,11 +114,15 @@ pub struct Manifest {
     pub policies: Vec<PolicyEntry>,
 }
 
-/// The algorithm the paper ships for an environment (E1: TD3, E2: DDPG), the default choice.
-fn paper_algo(env: EnvId) -> &'static str {
-    match env {
-        EnvId::E1 => "td3",
-        EnvId::E2 => "ddpg",
+/// The algorithm the paper ships for an environment (E1: TD3, E2: DDPG), the default choice
+/// (other environments have none: their policies come by name).
+fn paper_algo(env: EnvId) -> Option<&'static str> {
+    if env == EnvId::E1 {
+        Some("td3")
+    } else if env == EnvId::E2 {
+        Some("ddpg")
+    } else {
+        None
     }
 }
 
@@ -149,7 +153,7 @@ impl Manifest {
             .collect();
         list.sort_by_key(|p| {
             let (algo, her, _) = p.algo_parts();
-            (algo != paper_algo(env) || her, p.algo.clone())
+            (Some(algo) != paper_algo(env) || her, p.algo.clone())
         });
         list
     }
@@ -177,7 +181,7 @@ impl Manifest {
                 .ok_or_else(|| PlaygroundError::UnknownPolicy {
                     algo: algo.to_owned(),
                     robot: robot.to_owned(),
-                    env: env.as_str(),
+                    env,
                     available: list.iter().map(|p| p.algo.clone()).collect(),
                 }),
         }

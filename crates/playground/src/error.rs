@@ -2,7 +2,7 @@
 
 use eval::EvalError;
 use kinematics::KinematicsError;
-use robots::SpecError;
+use robots::{EnvId, SpecError};
 
 /// Why a playground call was refused. The state is unchanged after every error.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -73,7 +73,7 @@ pub enum PlaygroundError {
     #[error("{env} has no obstacle (switch to e2)")]
     NoObstacle {
         /// The environment shown.
-        env: &'static str,
+        env: EnvId,
     },
     /// A policy file that cannot be loaded: not JSON, weights that are truncated or do not fit
     /// the network, an environment that cannot be rebuilt.
@@ -93,11 +93,11 @@ pub enum PlaygroundError {
         /// The robot it was trained for.
         robot: String,
         /// The environment it was trained in.
-        env: &'static str,
+        env: EnvId,
         /// The robot shown.
         shown_robot: String,
         /// The environment shown.
-        shown_env: &'static str,
+        shown_env: EnvId,
     },
     /// No shipped policy of this algorithm for the robot and environment.
     #[error("no policy `{algo}` for {robot} in {env}; {}", listed(.available))]
@@ -107,7 +107,7 @@ pub enum PlaygroundError {
         /// The robot shown.
         robot: String,
         /// The environment shown.
-        env: &'static str,
+        env: EnvId,
         /// The algorithms there are.
         available: Vec<String>,
     },
@@ -118,7 +118,7 @@ pub enum PlaygroundError {
         /// The robot shown.
         robot: String,
         /// The environment shown.
-        env: &'static str,
+        env: EnvId,
     },
     /// The policy or the environment refused a step while planning (a bug: planning starts
     /// from states the environment accepts).

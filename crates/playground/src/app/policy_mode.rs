@@ -97,9 +97,9 @@ impl Playground {
             return Err(PlaygroundError::PolicyMismatch {
                 id: planner.id().to_owned(),
                 robot: planner.robot_id().to_owned(),
-                env: planner.env_id().as_str(),
+                env: planner.env_id(),
                 shown_robot: self.id.clone(),
-                shown_env: self.env.id.as_str(),
+                shown_env: self.env.id,
             });
         }
         self.driver_mut().interrupt();
@@ -172,7 +172,7 @@ impl Playground {
             return Err(PlaygroundError::NonFiniteObstacle(centre.to_array()));
         }
         let clamped = self.env.search_box.clamp(centre);
-        let env = self.env.id.as_str();
+        let env = self.env.id;
         let Some(obstacle) = self.env.obstacle.as_mut() else {
             return Err(PlaygroundError::NoObstacle { env });
         };
@@ -224,7 +224,7 @@ impl Playground {
     pub(crate) fn no_policy(&self) -> PlaygroundError {
         PlaygroundError::NoPolicy {
             robot: self.id.clone(),
-            env: self.env.id.as_str(),
+            env: self.env.id,
         }
     }
 
