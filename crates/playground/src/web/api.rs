@@ -233,8 +233,7 @@ impl WebHandle {
                 return Err(error("the playground has stopped; reload the page"));
             }
             work(Rc::clone(&shared)).await.map_err(|e| error(&e))?;
-            let state = shared.app.borrow().state();
-            state
+            shared.app.borrow().state()
         })
     }
 }

@@ -213,10 +213,10 @@ async fn start_inner() -> Result<WebHandle, String> {
     playground
         .set_mode(scene.mode.unwrap_or(Mode::Policy))
         .map_err(|e| e.to_string())?;
-    if let Some(obstacle) = scene.obstacle {
-        if let Err(e) = playground.set_obstacle(obstacle) {
-            notes.push(format!("`obstacle=`: {e}; ignored"));
-        }
+    if let Some(obstacle) = scene.obstacle
+        && let Err(e) = playground.set_obstacle(obstacle)
+    {
+        notes.push(format!("`obstacle=`: {e}; ignored"));
     }
     if let Some(target) = scene.target {
         playground.set_target(target).map_err(|e| e.to_string())?;

@@ -196,10 +196,10 @@ impl Panel {
         }
         self.env.set_value(env.as_str());
         self.mode.set_value(p.mode().as_str());
-        if let Some(id) = p.policy().map(|d| d.planner().id().to_owned()) {
-            if let Some(entry) = entries.iter().find(|e| e.id == id) {
-                self.policy.set_value(&entry.algo);
-            }
+        if let Some(id) = p.policy().map(|d| d.planner().id().to_owned())
+            && let Some(entry) = entries.iter().find(|e| e.id == id)
+        {
+            self.policy.set_value(&entry.algo);
         }
         let (status, class) = self.status_text(p, policies, &entries);
         self.text(ids::POLICY_STATUS, &self.policy_status, &status, class);
