@@ -260,6 +260,7 @@ impl Planner {
             velocity: start.velocity,
             desired: target,
             obstacle_centre,
+            obstacle_radius: None,
             elapsed_steps: 0,
             done: false,
         })
