@@ -85,11 +85,13 @@ test('every shipped policy: runEpisodes(20, seed) in the page equals `train eval
     assert.equal(got.policy, entry.id);
     assert.equal(got.episodes, native.episodes);
     // The same code (eval::evaluate) on both targets. The counts are equal; the sums of
-    // distances agree to ~1e-9 relative, not to the bit: natively burn's flex matmul runs x86
-    // SIMD/FMA kernels, in wasm scalar ones, so the f32 actions differ in their last bits.
+    // distances agree to a few nanometres, not to the bit: natively burn's flex matmul runs x86
+    // SIMD/FMA kernels, in wasm scalar ones, so the f32 actions differ in their last bits
+    // (≈ 1e-7 of a 4 cm step). 1e-7 (0.1 µm, reward in metres) is far above that noise and far
+    // below any difference that matters (the thresholds are millimetres).
     assert.equal(got.successRate, native.success_rate, `${entry.id}: success rate`);
     assert.equal(got.meanEpisodeLength, native.mean_episode_length, `${entry.id}: mean length`);
-    const close = (a, b) => Math.abs(a - b) <= 1e-6 * Math.max(1e-3, Math.abs(b));
+    const close = (a, b) => Math.abs(a - b) <= 1e-7;
     assert.ok(close(got.meanReward, native.mean_reward), `${entry.id}: mean reward ${got.meanReward} vs ${native.mean_reward}`);
     assert.ok(
       close(got.meanAbsPositionError, native.mean_abs_position_error),
