@@ -162,10 +162,16 @@ impl Arm {
     /// The joints at sample `i` (0 ..= samples − 1) of the last move, written to `out`;
     /// `false` when there is no last move, `i` is past the end or `out` has the wrong length.
     pub fn move_sample(&self, i: usize, out: &mut [f64]) -> bool {
-        let Some(m) = &self.last_move else {
-            return false;
-        };
-        if i >= self.timing.samples() || out.len() != m.from.len() {
+        self.last_move
+            .as_ref()
+            .is_some_and(|m| self.sample_of(m, i, out))
+    }
+
+    /// The joints at sample `i` of move `m` (a recorded step's [`Move`], say, replayed later)
+    /// under this arm's profile and timing, written to `out`; `false` when `i` is past the end
+    /// or `out` has the wrong length.
+    pub fn sample_of(&self, m: &Move, i: usize, out: &mut [f64]) -> bool {
+        if i >= self.timing.samples() || out.len() != m.from.len() || m.to.len() != m.from.len() {
             return false;
         }
         if i + 1 == self.timing.samples() {
@@ -391,6 +397,13 @@ mod tests {
         assert!(q.iter().zip(&m.from).any(|(a, b)| a != b));
         assert!(!arm.move_sample(n, &mut q));
         assert!(!arm.move_sample(0, &mut q[..1]));
+        // A recorded move replays with the same samples.
+        let mut replayed = vec![0.0; before.len()];
+        for i in [0, 1, n / 2, n - 1] {
+            assert!(arm.move_sample(i, &mut q) && arm.sample_of(&m, i, &mut replayed));
+            assert_eq!(q, replayed);
+        }
+        assert!(!arm.sample_of(&m, n, &mut replayed));
         // A command outside the search box does not move.
         env.reset(Some(1)).unwrap();
         env.step(&[0.5, 0.0, 0.0]).unwrap();
