@@ -1,0 +1,111 @@
+//! Tests of the sweep: manifests, names, status, continuations, Slurm scripts.
+
+use super::*;
+
+const TWO: &str = r#"
+    [defaults]
+    steps = 300
+    [[run]]
+    robot = "ur3"
+    env = "e1"
+    algo = "td3"
+    [[run]]
+    robot = "epson_ls3_b401s"
+    env = "e2"
+    algo = "ddpg"
+    her = true
+    seed = 1
+    role = "spread"
+    [[run]]
+    robot = "ur3"
+    env = "e1"
+    algo = "td3"
+    variant = "lr3e-4"
+    overrides = { learning_rate = 3e-4 }
+"#;
+
+#[test]
+fn a_manifest_resolves_names_defaults_and_roles() {
+    let m = Manifest::parse(TWO).unwrap();
+    assert_eq!(m.entries.len(), 3);
+    assert_eq!(m.entries[0].run_name(), "ur3__e1__td3__0");
+    assert_eq!(m.entries[0].steps, 300);
+    assert_eq!(m.entries[1].run_name(), "epson_ls3_b401s__e2__ddpg_her__1");
+    assert_eq!(m.entries[1].role, Role::Spread);
+    assert_eq!(m.entries[2].folder, "td3-lr3e-4");
+    assert_eq!(
+        m.entries[2].settings.algo_config().unwrap().learning_rate,
+        3e-4
+    );
+    assert_eq!(
+        m.entries[0].settings.algo_config().unwrap().total_timesteps,
+        300
+    );
+}
+
+#[test]
+fn a_continuation_names_an_earlier_run_with_fewer_steps() {
+    let base = "[[run]]\nrobot='ur3'\nenv='e2'\nalgo='ddpg'\n";
+    let ok = format!(
+        "{base}[[run]]\nrobot='ur3'\nenv='e2'\nalgo='ddpg'\nvariant='200k'\nsteps=200000\nfrom='ddpg'\n"
+    );
+    let m = Manifest::parse(&ok).unwrap();
+    assert_eq!(m.entries[1].from.as_deref(), Some("ur3__e2__ddpg__0"));
+    assert_eq!(m.entries[1].run_name(), "ur3__e2__ddpg-200k__0");
+    let fewer = format!(
+        "{base}[[run]]\nrobot='ur3'\nenv='e2'\nalgo='ddpg'\nvariant='50k'\nsteps=50000\nfrom='ddpg'\n"
+    );
+    assert!(Manifest::parse(&fewer).is_err());
+    let other = format!(
+        "{base}[[run]]\nrobot='ur3'\nenv='e2'\nalgo='ddpg'\nvariant='x'\nsteps=200000\nfrom='ddpg'\noverrides={{learning_rate=1e-4}}\n"
+    );
+    assert!(Manifest::parse(&other).is_err());
+    let missing = "[[run]]\nrobot='ur3'\nenv='e2'\nalgo='ddpg'\nsteps=200000\nfrom='td3'\n";
+    assert!(Manifest::parse(missing).is_err());
+}
+
+#[test]
+fn bad_manifests_name_the_entry() {
+    let dup =
+        "[[run]]\nrobot='ur3'\nenv='e1'\nalgo='td3'\n[[run]]\nrobot='ur3'\nenv='e1'\nalgo='td3'\n";
+    assert!(format!("{:#}", Manifest::parse(dup).unwrap_err()).contains("same run"));
+    let bad = "[[run]]\nrobot='kuka'\nenv='e1'\nalgo='td3'\n";
+    assert!(format!("{:#}", Manifest::parse(bad).unwrap_err()).contains("run 0"));
+    let key = "[[run]]\nrobot='ur3'\nenv='e1'\nalgo='td3'\ncolour=1\n";
+    assert!(Manifest::parse(key).is_err());
+    let var = "[[run]]\nrobot='ur3'\nenv='e1'\nalgo='td3'\nvariant='a b'\n";
+    assert!(Manifest::parse(var).is_err());
+}
+
+#[test]
+fn the_shipped_zoo_manifest_parses() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../pretrained/zoo.toml");
+    let m = Manifest::read(&path).unwrap();
+    assert!(m.entries.len() >= 22, "{}", m.entries.len());
+    let ship = m.entries.iter().filter(|e| e.role == Role::Ship).count();
+    assert!(ship >= 22);
+}
+
+#[test]
+fn wall_time_adds_up_resumed_invocations() {
+    let log = "time/total_timesteps,time/time_elapsed\n10,1.0\n20,2.5\n30,0.5\n40,1.5\n";
+    assert!((total_wall_time(log) - 4.0).abs() < 1e-12);
+    assert_eq!(total_wall_time(""), 0.0);
+}
+
+#[test]
+fn the_slurm_script_is_an_array_over_the_entries() {
+    let m = Manifest::parse(TWO).unwrap();
+    let dirs = SweepDirs {
+        runs: PathBuf::from("/tmp/runs"),
+        pretrained: PathBuf::from("/tmp/p q"),
+    };
+    let s = slurm_script(Path::new("/bin/train"), Path::new("/m.toml"), &m, &dirs, 2);
+    assert!(s.contains("#SBATCH --array=0-2%2"), "{s}");
+    assert!(
+        s.contains("#SBATCH --output=/tmp/runs/slurm-%A_%a.out"),
+        "{s}"
+    );
+    assert!(s.contains("--index \"$SLURM_ARRAY_TASK_ID\""));
+    assert!(s.contains("--pretrained-dir '/tmp/p q'"), "{s}");
+}
