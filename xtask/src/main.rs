@@ -59,6 +59,25 @@ fn has_flag(args: &[String], flag: &str) -> bool {
     args.iter().skip(1).any(|a| a == flag)
 }
 
+/// Runs a command-line program of the tests crate (`soak`, `fuzz`) in release, with `args`.
+fn tests_bin(bin: &str, args: &[String]) -> Result<()> {
+    tools::run(
+        std::process::Command::new("cargo")
+            .args([
+                "run",
+                "-q",
+                "-p",
+                "reachlab-tests",
+                "--release",
+                "--bin",
+                bin,
+                "--",
+            ])
+            .args(args)
+            .current_dir(root()),
+    )
+}
+
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(command) = args.first() else {
@@ -104,36 +123,7 @@ fn main() -> Result<()> {
         ),
         "bench-web" => web::bench(&root(), !has_flag(&args, "--no-install")),
         "setup" => test::setup(&root()),
-        "fuzz" => tools::run(
-            std::process::Command::new("cargo")
-                .args([
-                    "run",
-                    "-q",
-                    "-p",
-                    "reachlab-tests",
-                    "--release",
-                    "--bin",
-                    "fuzz",
-                    "--",
-                ])
-                .args(&args[1..])
-                .current_dir(root()),
-        ),
-        "soak" => tools::run(
-            std::process::Command::new("cargo")
-                .args([
-                    "run",
-                    "-q",
-                    "-p",
-                    "reachlab-tests",
-                    "--release",
-                    "--bin",
-                    "soak",
-                    "--",
-                ])
-                .args(&args[1..])
-                .current_dir(root()),
-        ),
+        "fuzz" | "soak" => tests_bin(command, &args[1..]),
         "help" | "--help" | "-h" => {
             print!("{HELP}");
             Ok(())

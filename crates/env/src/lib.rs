@@ -61,6 +61,4 @@ pub use descriptor::{EnvDescriptor, EnvOptions};
 pub use error::EnvError;
 pub use info::{CommandVerdict, EnvState, ReachInfo};
 pub use reach::ReachEnv;
-pub use task::{
-    GOAL_DIM, MAX_OBSTACLE_DRAWS, ObstacleRule, ReachTask, StepEnd, obstacle_box_size, reach_reward,
-};
+pub use task::{GOAL_DIM, MAX_OBSTACLE_DRAWS, ObstacleRule, ReachTask, StepEnd, reach_reward};

@@ -185,12 +185,11 @@ impl ReachEnv {
             .is_none_or(|r| r.is_finite() && r > 0.0);
         let obstacle = match (self.task.obstacle(), state.obstacle_centre) {
             (Some(o), Some(c)) if c.iter().all(|v| v.is_finite()) && radius_ok => {
-                let mut o = o.at(DVec3::from_array(c));
-                if let Some(r) = state.obstacle_radius {
-                    o.radius = r;
-                    o.aabb_size = crate::task::obstacle_box_size(r);
-                }
-                Some(o)
+                let c = DVec3::from_array(c);
+                Some(match state.obstacle_radius {
+                    Some(r) => Obstacle::sphere(c, r),
+                    None => o.at(c),
+                })
             }
             (None, None) => None,
             _ => {

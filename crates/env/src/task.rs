@@ -29,12 +29,6 @@ pub enum ObstacleRule {
 /// Draws tried for one episode's random obstacle before giving up.
 pub const MAX_OBSTACLE_DRAWS: u32 = 1000;
 
-/// The box the collision checks use for a sphere of radius `r`: `2r` plus 2 mm per side, as the
-/// paper's code registers E2's obstacle.
-pub fn obstacle_box_size(r: f64) -> kinematics::glam::DVec3 {
-    kinematics::glam::DVec3::splat(2.0 * r + 0.004)
-}
-
 impl ObstacleRule {
     /// Whether the policy observes the obstacle (its centre and radius follow the observation).
     pub fn observed(&self) -> bool {
@@ -60,11 +54,7 @@ impl ObstacleRule {
                         core::array::from_fn(|i| lo[i] + (hi[i] - lo[i]) * rng.random::<f64>());
                     let [r_lo, r_hi] = rule.radius;
                     let radius = r_lo + (r_hi - r_lo) * rng.random::<f64>();
-                    let o = Obstacle {
-                        centre: kinematics::glam::DVec3::from_array(c),
-                        radius,
-                        aabb_size: obstacle_box_size(radius),
-                    };
+                    let o = Obstacle::sphere(kinematics::glam::DVec3::from_array(c), radius);
                     if clear(&o) {
                         return Ok(o);
                     }
@@ -166,14 +156,9 @@ impl ReachTask {
             (None, None) => None,
         };
         // A random rule's first obstacle: the middle of its region and range, until a reset.
-        let obstacle = spec.obstacle.or(spec.random_obstacle.map(|r| {
-            let radius = 0.5 * (r.radius[0] + r.radius[1]);
-            Obstacle {
-                centre: r.region.centre(),
-                radius,
-                aabb_size: obstacle_box_size(radius),
-            }
-        }));
+        let obstacle = spec.obstacle.or(spec
+            .random_obstacle
+            .map(|r| Obstacle::sphere(r.region.centre(), 0.5 * (r.radius[0] + r.radius[1]))));
         Self {
             search_box: spec.search_box,
             target_low: f32x3(spec.target_box.min),
@@ -279,12 +264,7 @@ impl ReachTask {
             return None;
         }
         let v = observation.get(6..10)?;
-        let radius = f64::from(v[3]);
-        Some(Obstacle {
-            centre: f64x3([v[0], v[1], v[2]]),
-            radius,
-            aabb_size: obstacle_box_size(radius),
-        })
+        Some(Obstacle::sphere(f64x3([v[0], v[1], v[2]]), f64::from(v[3])))
     }
 
     /// The tool position an action commands from `p`: the action clipped to `[-1, 1]` and
@@ -384,17 +364,13 @@ impl ReachTask {
                 point: centre,
             });
         }
-        let mut o = current.at(c);
-        if let Some(r) = radius {
-            if !(r.is_finite() && r > 0.0) {
-                return Err(EnvError::InvalidObstacle {
-                    reason: format!("radius {r} is not a positive finite number"),
-                });
-            }
-            o.radius = r;
-            o.aabb_size = obstacle_box_size(r);
+        match radius {
+            None => Ok(current.at(c)),
+            Some(r) if r.is_finite() && r > 0.0 => Ok(Obstacle::sphere(c, r)),
+            Some(r) => Err(EnvError::InvalidObstacle {
+                reason: format!("radius {r} is not a positive finite number"),
+            }),
         }
-        Ok(o)
     }
 
     /// Places the episode's obstacle (checked by [`ReachTask::checked_obstacle`]). A fixed

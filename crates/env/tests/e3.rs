@@ -135,7 +135,7 @@ fn swept_checks_catch_a_move_through_the_obstacle() {
     assert!(env.arm().move_sample(n / 2, &mut q));
     let mid = env.robot().ee_pose(&q).unwrap().translation;
     let mut arm = env.arm().clone();
-    let size = env::obstacle_box_size(0.004);
+
     let mut spot = None;
     'search: for dir in [
         DVec3::X,
@@ -147,7 +147,7 @@ fn swept_checks_catch_a_move_through_the_obstacle() {
     ] {
         for k in 0..150 {
             let c = mid + dir * (0.001 * f64::from(k));
-            let b = geometry::Aabb::from_centre_size(c, size);
+            let b = geometry::Obstacle::sphere(c, 0.004).aabb();
             if arm.overlaps(&q, &b).unwrap()
                 && !arm.overlaps(&m.from, &b).unwrap()
                 && !arm.overlaps(&m.to, &b).unwrap()
