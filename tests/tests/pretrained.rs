@@ -9,8 +9,34 @@ use burn::tensor::Device;
 use reachlab_tests::shipped_policies;
 use wasm_bindgen_test::wasm_bindgen_test;
 
-/// The two policies that shipped first; the index must always hold them.
-const REQUIRED: [&str; 2] = ["ur3/e1/td3", "ur3/e2/ddpg"];
+/// The paper's 22 trainings (Tables 1-6); the index must always hold them.
+const REQUIRED: [&str; 22] = [
+    // Tables 3 and 5: TD3 in E1, every robot.
+    "ur3/e1/td3",
+    "abb_irb_120/e1/td3",
+    "abb_irb_120_linear_axis/e1/td3",
+    "abb_irb_14000_left/e1/td3",
+    "abb_irb_14000_right/e1/td3",
+    "epson_ls3_b401s/e1/td3",
+    // Tables 4 and 6: DDPG in E2, every robot.
+    "ur3/e2/ddpg",
+    "abb_irb_120/e2/ddpg",
+    "abb_irb_120_linear_axis/e2/ddpg",
+    "abb_irb_14000_left/e2/ddpg",
+    "abb_irb_14000_right/e2/ddpg",
+    "epson_ls3_b401s/e2/ddpg",
+    // Tables 1 and 2: the UR3's other algorithms, with and without HER, in E1 and E2.
+    "ur3/e1/ddpg",
+    "ur3/e1/ddpg_her",
+    "ur3/e1/sac",
+    "ur3/e1/sac_her",
+    "ur3/e1/td3_her",
+    "ur3/e2/ddpg_her",
+    "ur3/e2/sac",
+    "ur3/e2/sac_her",
+    "ur3/e2/td3",
+    "ur3/e2/td3_her",
+];
 
 #[wasm_bindgen_test(unsupported = test)]
 fn shipped_policies_load_and_reach_seeded_targets_on_this_target() {
