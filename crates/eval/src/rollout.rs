@@ -75,6 +75,9 @@ pub struct RolloutStep {
     pub motion: Option<Move>,
     /// The environment's report.
     pub info: ReachInfo,
+    /// The smallest distance between the robot and the obstacle along the step, over every
+    /// trajectory sample of its move (m; 0 in contact; `None` without an obstacle).
+    pub clearance: Option<f64>,
 }
 
 /// A finished episode.
@@ -99,6 +102,15 @@ impl Rollout {
             .chain(self.steps.iter().map(|s| s.achieved))
             .collect()
     }
+
+    /// The smallest clearance to the obstacle along the whole episode (m; `None` without an
+    /// obstacle).
+    pub fn min_clearance(&self) -> Option<f64> {
+        self.steps
+            .iter()
+            .filter_map(|s| s.clearance)
+            .reduce(f64::min)
+    }
 }
 
 /// Rolls `policy` out in `env` from its current state until the episode ends, acting
@@ -121,6 +133,7 @@ pub fn rollout(policy: &Policy, env: &mut ReachEnv) -> Result<Rollout, EvalError
         let done = step.done();
         let outcome = Outcome::of(step.terminated, step.info.cause);
         let position_error = step.info.position_error;
+        let clearance = env.last_step_clearance()?;
         steps.push(RolloutStep {
             obs: std::mem::replace(&mut obs, step.obs),
             action,
@@ -129,6 +142,7 @@ pub fn rollout(policy: &Policy, env: &mut ReachEnv) -> Result<Rollout, EvalError
             joints: env.joints().to_vec(),
             motion: env.last_move().cloned(),
             info: step.info,
+            clearance,
         });
         if done {
             return Ok(Rollout {

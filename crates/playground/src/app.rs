@@ -29,7 +29,7 @@ use glam::{DVec3, Vec2};
 use kinematics::{Frames, Robot};
 use render::camera::OrbitCamera;
 use render::{Grid, Scene};
-use robots::{Aabb, EnvId, EnvSpec, RobotPackage};
+use robots::{Aabb, EnvId, EnvSpec, Obstacle, RobotPackage};
 
 pub use policy_mode::Mode;
 
@@ -74,6 +74,25 @@ pub fn robot_display_name(id: &str) -> Option<String> {
     let (_, spec) = robots::builtin_files(id)?;
     let table: toml::Table = toml::from_str(spec).ok()?;
     table.get("name")?.as_str().map(str::to_owned)
+}
+
+/// The largest obstacle radius the page accepts (m): a sphere of a metre across already hides
+/// any of the six robots' work spaces.
+pub const MAX_OBSTACLE_RADIUS: f64 = 0.5;
+
+/// Where the page puts the obstacle of an environment that draws one every episode (E3) until
+/// the user moves it: where the paper's E2 obstacle stands (inside E3's region by its
+/// construction, between the home pose and the target box), else the region's centre; the
+/// smallest radius of the range.
+fn first_random_obstacle(spec: &robots::ReachSpec, rule: &robots::RandomObstacle) -> Obstacle {
+    let centre = spec
+        .env(EnvId::E2)
+        .ok()
+        .and_then(|e2| e2.obstacle)
+        .map(|o| o.centre)
+        .filter(|&c| rule.region.contains(c))
+        .unwrap_or_else(|| rule.region.centre());
+    Obstacle::sphere(centre, rule.radius[0])
 }
 
 /// One robot in the paper's scene, a draggable target and the camera (see the
@@ -151,11 +170,16 @@ impl Playground {
     /// [`PlaygroundError::Kinematics`] when its home is refused by forward kinematics.
     pub fn from_package_env(package: RobotPackage, env_id: EnvId) -> Result<Self, PlaygroundError> {
         let id = package.spec.id.clone();
-        let env = package
+        let mut env = package
             .spec
             .env(env_id)
             .map_err(|e| PlaygroundError::loading(&id, e))?
             .clone();
+        if env.obstacle.is_none() {
+            env.obstacle = env
+                .random_obstacle
+                .map(|rule| first_random_obstacle(&package.spec, &rule));
+        }
         let home = package.robot.forward_kinematics(&env.home)?;
         let driver = Box::new(IkFollow::new(Follower::new(
             env.search_box,

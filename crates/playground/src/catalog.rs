@@ -43,7 +43,7 @@ pub struct PolicyEntry {
     pub id: String,
     /// Robot id.
     pub robot: String,
-    /// `e1` or `e2`.
+    /// `e1`, `e2` or `e3`.
     pub env: String,
     /// The algorithm folder (`td3`, `ddpg`, `sac`, `td3_her`, …).
     pub algo: String,
@@ -143,18 +143,40 @@ impl Manifest {
         Ok(manifest)
     }
 
-    /// The policies for `robot` in `env`: the paper's algorithm without HER first (its own
-    /// recipe, then variants such as `ddpg-200k`), then the others by name.
+    /// The policies for `robot` in `env`. In the paper's environments the paper's algorithm
+    /// without HER comes first (its own recipe, then variants such as `ddpg-200k`), then the
+    /// others by name. Elsewhere (E3) the policy that measured best comes first: the highest
+    /// success rate its evaluation recorded, then the smallest position error, then the name
+    /// (a policy without figures comes last).
     pub fn for_scene(&self, robot: &str, env: EnvId) -> Vec<&PolicyEntry> {
         let mut list: Vec<&PolicyEntry> = self
             .policies
             .iter()
             .filter(|p| p.robot == robot && p.env == env.as_str())
             .collect();
-        list.sort_by_key(|p| {
-            let (algo, her, _) = p.algo_parts();
-            (Some(algo) != paper_algo(env) || her, p.algo.clone())
-        });
+        match paper_algo(env) {
+            Some(paper) => list.sort_by_key(|p| {
+                let (algo, her, _) = p.algo_parts();
+                (algo != paper || her, p.algo.clone())
+            }),
+            None => list.sort_by(|a, b| {
+                let figures = |p: &PolicyEntry| {
+                    p.evaluation
+                        .as_ref()
+                        .map(|f| (f.success_rate, f.mean_abs_position_error))
+                };
+                match (figures(a), figures(b)) {
+                    (Some(fa), Some(fb)) => {
+                        fb.0.total_cmp(&fa.0)
+                            .then(fa.1.total_cmp(&fb.1))
+                            .then_with(|| a.algo.cmp(&b.algo))
+                    }
+                    (Some(_), None) => std::cmp::Ordering::Less,
+                    (None, Some(_)) => std::cmp::Ordering::Greater,
+                    (None, None) => a.algo.cmp(&b.algo),
+                }
+            }),
+        }
         list
     }
 
@@ -271,6 +293,34 @@ mod tests {
         assert_eq!(
             m.get("ur3/e2/ddpg_her-200k").unwrap().algo_parts(),
             ("ddpg", true, Some("200k"))
+        );
+    }
+
+    #[test]
+    fn without_a_paper_algorithm_the_best_measured_policy_comes_first() {
+        let scored = |algo: &str, success: f64, error: f64| {
+            let mut e = entry("ur3", "e3", algo);
+            e["evaluation"]["success_rate"] = success.into();
+            e["evaluation"]["mean_abs_position_error"] = error.into();
+            e
+        };
+        let mut bare = entry("ur3", "e3", "sac");
+        bare["evaluation"] = serde_json::Value::Null;
+        let json = serde_json::json!({
+            "format": MANIFEST_FORMAT,
+            "policies": [bare, scored("ddpg", 0.93, 0.004), scored("td3", 0.97, 0.005),
+                         scored("td3_her", 0.97, 0.003)]
+        });
+        let m = Manifest::parse(&json.to_string()).unwrap();
+        let order: Vec<&str> = m
+            .for_scene("ur3", EnvId::E3)
+            .iter()
+            .map(|p| p.algo.as_str())
+            .collect();
+        assert_eq!(order, ["td3_her", "td3", "ddpg", "sac"]);
+        assert_eq!(
+            m.choose("ur3", EnvId::E3, None).unwrap().unwrap().algo,
+            "td3_her"
         );
     }
 

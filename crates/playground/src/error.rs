@@ -60,8 +60,8 @@ pub enum PlaygroundError {
     /// inside the limits).
     #[error(transparent)]
     Kinematics(#[from] KinematicsError),
-    /// An environment id other than `e1` or `e2`.
-    #[error("unknown environment `{id}`; the environments are e1 and e2")]
+    /// An environment id other than `e1`, `e2` or `e3`.
+    #[error("unknown environment `{id}`; the environments are e1, e2 and e3")]
     UnknownEnv {
         /// The id asked for.
         id: String,
@@ -70,8 +70,24 @@ pub enum PlaygroundError {
     #[error("the obstacle must be three finite numbers (metres), got {0:?}")]
     NonFiniteObstacle([f64; 3]),
     /// The environment shown has no obstacle to move (E1).
-    #[error("{env} has no obstacle (switch to e2)")]
+    #[error("{env} has no obstacle (switch to e2 or e3)")]
     NoObstacle {
+        /// The environment shown.
+        env: EnvId,
+    },
+    /// An obstacle radius that is not a finite number in `(0, max]` metres.
+    #[error("the obstacle radius must be a number above 0 and at most {max} m, got {radius}")]
+    ObstacleRadius {
+        /// The radius given.
+        radius: f64,
+        /// [`MAX_OBSTACLE_RADIUS`](crate::MAX_OBSTACLE_RADIUS).
+        max: f64,
+    },
+    /// The paper's E2 obstacle has one size: its policies were trained with it.
+    #[error(
+        "the obstacle of {env} has a fixed size (its policies were trained with it); e3 draws sizes"
+    )]
+    FixedObstacleSize {
         /// The environment shown.
         env: EnvId,
     },

@@ -1,5 +1,6 @@
-//! The reachlab playground: one of the paper's six robots in the paper's scene, a target to drag
-//! with the mouse, the robot following it by inverse kinematics.
+//! The reachlab playground: one of the paper's six robots in the paper's scene (E1, E2, or E3
+//! with an obstacle the policy sees), a target and an obstacle to drag with the mouse, the robot
+//! following the target by inverse kinematics or by a trained policy's plan.
 //!
 //! # Layout
 //! Everything but the `web` module (wasm32 only) is target-agnostic and tested natively:
@@ -29,8 +30,6 @@
 //! need it (scene transforms, camera rays, pixel coordinates).
 //!
 //! # Limitations
-//! - Only the E1 environment (no obstacle) is shown; the scene builder draws an E2 obstacle
-//!   when given one.
 //! - URDF `<mesh>` visuals are not drawn (the six robots have none: boxes and cylinders only);
 //!   non-box colliders are shown by their bounding boxes.
 //! - No collision checks while dragging: the IK verdict says only whether the tool reached the
@@ -55,7 +54,9 @@ pub mod stats;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 
-pub use app::{DEFAULT_ROBOT, Mode, Playground, resolve_robot_id, robot_display_name};
+pub use app::{
+    DEFAULT_ROBOT, MAX_OBSTACLE_RADIUS, Mode, Playground, resolve_robot_id, robot_display_name,
+};
 pub use catalog::{Manifest, PolicyEntry};
 pub use clock::{Clock, Tick};
 pub use drag::{Cursor, Handle, Part, PointerButton, Subject};

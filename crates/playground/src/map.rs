@@ -21,8 +21,8 @@ pub struct MapKey {
     pub policy: String,
     /// Where every plan starts.
     pub start: StartState,
-    /// The obstacle centre (E2).
-    pub obstacle: Option<DVec3>,
+    /// The obstacle (E2, E3).
+    pub obstacle: Option<robots::Obstacle>,
     /// The slice's height (m).
     pub z: f64,
 }
@@ -146,7 +146,7 @@ impl SuccessMap {
             let Some(&target) = self.targets.get(self.points.len()) else {
                 break;
             };
-            let plan = planner.plan(&self.key.start, target, self.key.obstacle)?;
+            let plan = planner.plan(&self.key.start, target, self.key.obstacle.as_ref())?;
             self.points.push(MapPoint {
                 target,
                 outcome: plan.outcome(),

@@ -19,7 +19,7 @@ use eval::{EvalEpisode, Outcome, PolicyMetrics, Rollout};
 use glam::DVec3;
 use kinematics::Robot;
 use policy::{ObservationLayout, Policy};
-use robots::EnvId;
+use robots::{EnvId, Obstacle};
 
 use crate::PlaygroundError;
 
@@ -69,8 +69,10 @@ pub struct Plan {
     pub start: StartState,
     /// The target (float32, as the environment holds it).
     pub target: [f32; 3],
-    /// The obstacle centre it was planned with (E2).
+    /// The obstacle centre it was planned with (E2, E3).
     pub obstacle: Option<[f64; 3]>,
+    /// The obstacle radius it was planned with (m).
+    pub obstacle_radius: Option<f64>,
     /// Every step and the outcome.
     pub rollout: Rollout,
 }
@@ -142,6 +144,18 @@ impl Plan {
             length: self.len() as u32,
             position_error: f64::from(self.rollout.position_error),
         }
+    }
+
+    /// The clearance to the obstacle after each step: the smallest distance between the robot
+    /// and the obstacle over every trajectory sample of the step's move (m; 0 in contact;
+    /// `None` without an obstacle).
+    pub fn clearances(&self) -> Vec<Option<f64>> {
+        self.rollout.steps.iter().map(|s| s.clearance).collect()
+    }
+
+    /// The smallest clearance along the whole plan (m; `None` without an obstacle).
+    pub fn min_clearance(&self) -> Option<f64> {
+        self.rollout.min_clearance()
     }
 
     /// The outcome for people: "reached in 5 steps", "obstacle collision at step 3", …
@@ -232,27 +246,41 @@ impl Planner {
             > ObservationLayout::reach().observation_dim
     }
 
-    /// Where the obstacle was during training (E2).
+    /// Where the obstacle was during training (E2; E3 draws it every episode: `None`).
     pub fn trained_obstacle(&self) -> Option<DVec3> {
         self.env.spec().obstacle.map(|o| o.centre)
     }
 
-    /// Rolls the policy out from `start` to `target` with the obstacle at `obstacle` (ignored
-    /// in E1; `None` keeps it where it was trained).
+    /// Whether the environment draws its obstacle every episode (E3): its policy was trained
+    /// with obstacles of many places and sizes, so a plan takes the obstacle's radius too.
+    pub fn random_obstacle(&self) -> bool {
+        self.env.spec().random_obstacle.is_some()
+    }
+
+    /// Rolls the policy out from `start` to `target` with `obstacle` (ignored in E1; `None`
+    /// keeps the environment's own). In E2 only the centre is taken (the paper's obstacle keeps
+    /// its size and test box); in E3 centre and radius.
     ///
     /// # Errors
     /// [`PlaygroundError::Plan`] when the environment refuses the start (joints outside their
-    /// limits, non-finite values) or the policy fails.
+    /// limits, non-finite values, a radius that is not positive) or the policy fails.
     pub fn plan(
         &self,
         start: &StartState,
         target: DVec3,
-        obstacle: Option<DVec3>,
+        obstacle: Option<&Obstacle>,
     ) -> Result<Plan, PlaygroundError> {
         let mut env = self.env.clone();
-        let obstacle_centre = env
-            .obstacle()
-            .map(|o| obstacle.unwrap_or(o.centre).to_array());
+        let (obstacle_centre, obstacle_radius) = match (env.obstacle(), obstacle) {
+            (None, _) => (None, None),
+            (Some(own), None) => (Some(own.centre), Some(own.radius)),
+            (Some(own), Some(given)) if !self.random_obstacle() => {
+                (Some(given.centre), Some(own.radius))
+            }
+            (Some(_), Some(given)) => (Some(given.centre), Some(given.radius)),
+        };
+        let radius_to_set = obstacle_radius.filter(|_| self.random_obstacle());
+        let obstacle_centre = obstacle_centre.map(|c: DVec3| c.to_array());
         let target = f32x3(target);
         env.set_state(&EnvState {
             joints: start.joints.clone(),
@@ -260,7 +288,7 @@ impl Planner {
             velocity: start.velocity,
             desired: target,
             obstacle_centre,
-            obstacle_radius: None,
+            obstacle_radius: radius_to_set,
             elapsed_steps: 0,
             done: false,
         })
@@ -270,6 +298,7 @@ impl Planner {
             start: start.clone(),
             target,
             obstacle: obstacle_centre,
+            obstacle_radius,
             rollout,
         })
     }
@@ -410,7 +439,8 @@ pub(crate) mod tests {
         // same actions and the environment ends the episode with a collision.
         let path = plan.path();
         let middle = f64x3(path[path.len() / 2]);
-        let moved = planner.plan(&start, target, Some(middle)).unwrap();
+        let obstacle = planner.env().obstacle().unwrap().at(middle);
+        let moved = planner.plan(&start, target, Some(&obstacle)).unwrap();
         assert_eq!(
             moved.outcome(),
             Outcome::ObstacleCollision,

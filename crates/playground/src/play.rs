@@ -326,9 +326,9 @@ impl PolicyDriver {
     }
 }
 
-/// The obstacle centre the playground shows (E2).
-fn obstacle_of(rig: &Rig<'_>) -> Option<DVec3> {
-    rig.env.obstacle.map(|o| o.centre)
+/// The obstacle the playground shows (E2, E3).
+fn obstacle_of<'a>(rig: &Rig<'a>) -> Option<&'a robots::Obstacle> {
+    rig.env.obstacle.as_ref()
 }
 
 impl Driver for PolicyDriver {

@@ -9,7 +9,8 @@
 //! | requested target, when clamped | translucent sphere and a line to the clamped point | magenta |
 //! | tool | a small x/y/z triad and a line to the target | red/green/blue, white |
 //! | colliders (on demand) | wire boxes of the OBBs, placed by FK | cyan |
-//! | E2 obstacle (when the environment has one) | sphere, its test box and three axis arrows | red, as in Figure 5 |
+//! | E2 / E3 obstacle (when the environment has one) | sphere, its test box and three axis arrows | red, as in Figure 5 |
+//! | E3's obstacle region (where training drew the obstacle's centre) | wire box | dim red |
 //! | planned tool path (Policy mode) | a line through every step's tool position, a dot per step; dim where already played | cyan when it reaches the target, red otherwise |
 //! | success map (on demand) | a tile per planned target of the slice | by outcome and steps ([`MapPoint::color`](crate::map::MapPoint::color)) |
 //!
@@ -43,6 +44,8 @@ pub const REQUESTED: Color = [0.93, 0.22, 0.78, 0.35];
 pub const COLLIDER: Color = [0.2, 0.85, 1.0, 1.0];
 /// The E2 obstacle (the paper's red sphere).
 pub const OBSTACLE: Color = [0.9, 0.12, 0.12, 1.0];
+/// The region E3 draws the obstacle's centre from (where its policies have seen it).
+pub const OBSTACLE_REGION: Color = [0.9, 0.12, 0.12, 0.35];
 /// The x, y and z arrows and triad lines.
 pub const AXIS_COLORS: [Color; 3] = [
     [0.92, 0.25, 0.22, 1.0],
@@ -142,6 +145,11 @@ pub fn build(view: &SceneView<'_>) -> Scene {
     scene
         .wire_boxes
         .push(region_box(&view.env.target_box, TARGET_BOX));
+    if let Some(rule) = &view.env.random_obstacle {
+        scene
+            .wire_boxes
+            .push(region_box(&rule.region, OBSTACLE_REGION));
+    }
     if let Some(obstacle) = &view.env.obstacle {
         scene.meshes.push(MeshInstance {
             shape: Shape::Sphere,
@@ -588,6 +596,32 @@ mod tests {
             "the z shaft and tip"
         );
         assert!(scene.lines.iter().any(|l| l.color == TARGET_UNREACHABLE));
+    }
+
+    #[test]
+    fn e3_draws_its_obstacle_and_the_region_it_was_drawn_from() {
+        let playground = crate::Playground::with_env("ur3", EnvId::E3).unwrap();
+        let env = playground.env();
+        let rule = env.random_obstacle.unwrap();
+        let obstacle = env.obstacle.unwrap();
+        assert!(rule.region.contains(obstacle.centre));
+        assert_eq!(obstacle.radius, rule.radius[0]);
+        let frames = playground.robot().forward_kinematics(&env.home).unwrap();
+        let package = robots::builtin("ur3").unwrap();
+        let scene = build(&view_of(&package, env, &frames, ViewOptions::default()));
+        let region: Vec<&WireBox> = scene
+            .wire_boxes
+            .iter()
+            .filter(|b| b.color == OBSTACLE_REGION)
+            .collect();
+        assert_eq!(region.len(), 1);
+        let centre = region[0].transform.transform_point3(Vec3::ZERO);
+        assert!(centre.abs_diff_eq(rule.region.centre().as_vec3(), 1e-6));
+        assert!(scene.meshes.iter().any(|m| m.color == OBSTACLE));
+        // E2 has no region: its obstacle stands where the paper put it.
+        let e2 = package.spec.env(EnvId::E2).unwrap();
+        let scene = build(&view_of(&package, e2, &frames, ViewOptions::default()));
+        assert!(!scene.wire_boxes.iter().any(|b| b.color == OBSTACLE_REGION));
     }
 
     #[test]

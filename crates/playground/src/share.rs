@@ -71,11 +71,12 @@ fn format_point(p: DVec3) -> String {
     format!("{},{},{}", f(p.x), f(p.y), f(p.z))
 }
 
-/// Parses an environment id (`e1`, `e2`, case-insensitive).
+/// Parses an environment id (`e1`, `e2`, `e3`, case-insensitive).
 pub fn parse_env(id: &str) -> Option<EnvId> {
     match id.to_ascii_lowercase().as_str() {
         "e1" => Some(EnvId::E1),
         "e2" => Some(EnvId::E2),
+        "e3" => Some(EnvId::E3),
         _ => None,
     }
 }

@@ -6,7 +6,9 @@ use std::fmt;
 use env::ReachTask;
 use glam::DVec3;
 
-use super::Playground;
+use robots::Obstacle;
+
+use super::{MAX_OBSTACLE_RADIUS, Playground};
 use crate::PlaygroundError;
 use crate::driver::Rig;
 use crate::follow::FollowReport;
@@ -126,9 +128,20 @@ impl Playground {
         }
     }
 
-    /// The obstacle's centre (E2).
+    /// The obstacle's centre (E2, E3).
     pub fn obstacle(&self) -> Option<DVec3> {
         self.env.obstacle.map(|o| o.centre)
+    }
+
+    /// The obstacle's radius (m; E2, E3).
+    pub fn obstacle_radius(&self) -> Option<f64> {
+        self.env.obstacle.map(|o| o.radius)
+    }
+
+    /// Whether the environment shown draws its obstacle every episode (E3): its policies see
+    /// the obstacle and were trained with many places and sizes of it.
+    pub fn obstacle_is_random(&self) -> bool {
+        self.env.random_obstacle.is_some()
     }
 
     /// Where the obstacle stands in the robot's spec: where the paper's policies were trained.
@@ -160,26 +173,68 @@ impl Playground {
                 .is_some_and(|p| !p.planner().sees_obstacle())
     }
 
-    /// Moves the obstacle (E2) to `centre`, clamped into the search box (the environment
+    /// Moves the obstacle (E2, E3) to `centre`, clamped into the search box (the environment
     /// allows it nowhere else); in Policy mode the policy replans. Ends the demo loop. Returns
     /// whether it moved.
     ///
     /// # Errors
-    /// [`PlaygroundError::NoObstacle`] in E1, [`PlaygroundError::NonFiniteObstacle`] (nothing
-    /// changes); what planning refuses.
+    /// As [`place_obstacle`](Self::place_obstacle).
     pub fn set_obstacle(&mut self, centre: DVec3) -> Result<bool, PlaygroundError> {
+        self.place_obstacle(centre, None)
+    }
+
+    /// Resizes the obstacle (E3 only: the paper's E2 obstacle has the size its policies were
+    /// trained with); in Policy mode the policy replans. Ends the demo loop. Returns whether it
+    /// changed.
+    ///
+    /// # Errors
+    /// As [`place_obstacle`](Self::place_obstacle); [`PlaygroundError::NoObstacle`] in E1.
+    pub fn set_obstacle_radius(&mut self, radius: f64) -> Result<bool, PlaygroundError> {
+        let env = self.env.id;
+        let centre = self.obstacle().ok_or(PlaygroundError::NoObstacle { env })?;
+        self.place_obstacle(centre, Some(radius))
+    }
+
+    /// Moves the obstacle to `centre` (clamped into the search box) and, when `radius` is
+    /// given, resizes it (E3 only), replanning once in Policy mode. Ends the demo loop. Returns
+    /// whether anything changed.
+    ///
+    /// # Errors
+    /// Nothing changes on any of them: [`PlaygroundError::NonFiniteObstacle`];
+    /// [`PlaygroundError::ObstacleRadius`] for a radius that is not finite or outside
+    /// `(0, MAX_OBSTACLE_RADIUS]`; [`PlaygroundError::NoObstacle`] in E1;
+    /// [`PlaygroundError::FixedObstacleSize`] for a radius in E2; what planning refuses.
+    pub fn place_obstacle(
+        &mut self,
+        centre: DVec3,
+        radius: Option<f64>,
+    ) -> Result<bool, PlaygroundError> {
         if !centre.is_finite() {
             return Err(PlaygroundError::NonFiniteObstacle(centre.to_array()));
         }
+        if let Some(radius) = radius
+            && !(radius.is_finite() && radius > 0.0 && radius <= MAX_OBSTACLE_RADIUS)
+        {
+            return Err(PlaygroundError::ObstacleRadius {
+                radius,
+                max: MAX_OBSTACLE_RADIUS,
+            });
+        }
         let clamped = self.env.search_box.clamp(centre);
         let env = self.env.id;
+        let random = self.obstacle_is_random();
         let Some(obstacle) = self.env.obstacle.as_mut() else {
             return Err(PlaygroundError::NoObstacle { env });
         };
-        if obstacle.centre == clamped {
+        let next = match radius {
+            None => obstacle.at(clamped),
+            Some(_) if !random => return Err(PlaygroundError::FixedObstacleSize { env }),
+            Some(r) => Obstacle::sphere(clamped, r),
+        };
+        if *obstacle == next {
             return Ok(false);
         }
-        obstacle.centre = clamped;
+        *obstacle = next;
         if let Some(policy) = &mut self.policy {
             policy.stop_demo();
         }
@@ -359,7 +414,7 @@ impl Playground {
         Some(MapKey {
             policy: policy.planner().id().to_owned(),
             start,
-            obstacle: self.obstacle(),
+            obstacle: self.env.obstacle,
             z: self.map_z,
         })
     }
@@ -397,5 +452,83 @@ impl Playground {
             return Ok(0);
         };
         map.fill(policy.planner(), count)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use robots::EnvId;
+
+    use super::*;
+
+    #[test]
+    fn e3_shows_a_movable_resizable_obstacle_and_e1_e2_refuse_what_they_lack() {
+        let mut p = Playground::with_env("ur3", EnvId::E3).unwrap();
+        assert!(p.obstacle_is_random());
+        let first = p.env().obstacle.unwrap();
+        assert_eq!(p.obstacle_radius(), Some(first.radius));
+        assert!(p.set_obstacle_radius(0.08).unwrap());
+        assert!(!p.set_obstacle_radius(0.08).unwrap(), "unchanged");
+        assert_eq!(p.obstacle_radius(), Some(0.08));
+        assert_eq!(p.obstacle(), Some(first.centre), "the centre stays");
+        let test_box = p.env().obstacle.unwrap().aabb();
+        assert!((test_box.max.x - test_box.min.x - 2.0 * (0.08 + Obstacle::MARGIN)).abs() < 1e-12);
+        for bad in [
+            0.0,
+            -0.1,
+            f64::NAN,
+            f64::INFINITY,
+            MAX_OBSTACLE_RADIUS + 1e-9,
+        ] {
+            let error = p.set_obstacle_radius(bad).unwrap_err();
+            assert!(
+                matches!(error, PlaygroundError::ObstacleRadius { .. }),
+                "{bad}: {error}"
+            );
+            assert_eq!(p.obstacle_radius(), Some(0.08), "{bad}: unchanged");
+        }
+        let mut e2 = Playground::with_env("ur3", EnvId::E2).unwrap();
+        let before = e2.env().obstacle;
+        assert!(matches!(
+            e2.set_obstacle_radius(0.05),
+            Err(PlaygroundError::FixedObstacleSize { .. })
+        ));
+        assert_eq!(e2.env().obstacle, before);
+        assert!(!e2.obstacle_is_random());
+        let mut e1 = Playground::with_env("ur3", EnvId::E1).unwrap();
+        assert!(matches!(
+            e1.set_obstacle_radius(0.05),
+            Err(PlaygroundError::NoObstacle { .. })
+        ));
+    }
+
+    #[test]
+    fn moving_the_obstacle_replans_and_the_plan_reports_its_clearance() {
+        let mut p = Playground::with_env("ur3", EnvId::E2).unwrap();
+        p.set_policy(crate::plan::tests::ur3_e2()).unwrap();
+        p.set_mode(Mode::Policy).unwrap();
+        // A far corner of the target box (its centre is a step from home).
+        p.set_target(p.env().target_box.max).unwrap();
+        let plan = p.plan().unwrap().clone();
+        assert!(plan.len() >= 3, "{}", plan.summary());
+        assert_eq!(plan.obstacle, p.obstacle().map(|c| c.to_array()));
+        assert_eq!(plan.obstacle_radius, p.obstacle_radius());
+        let clearances = plan.clearances();
+        assert_eq!(clearances.len(), plan.len());
+        assert!(clearances.iter().all(|c| c.is_some_and(|c| c >= 0.0)));
+        let min = plan.min_clearance().unwrap();
+        assert!(clearances.iter().all(|c| c.unwrap() >= min));
+        if plan.outcome() == eval::Outcome::Reached {
+            assert!(min > 0.0, "a plan that reaches the target keeps clear");
+        }
+        // The obstacle moved onto the planned path: the blind E2 policy plans the same actions
+        // into it, and the clearance falls to zero.
+        let path = plan.path();
+        let middle = f64x3(path[path.len() / 2]);
+        assert!(p.set_obstacle(middle).unwrap());
+        let moved = p.plan().unwrap();
+        assert_eq!(moved.obstacle, Some(middle.to_array()));
+        assert_eq!(moved.outcome(), eval::Outcome::ObstacleCollision);
+        assert_eq!(moved.min_clearance(), Some(0.0));
     }
 }

@@ -302,13 +302,31 @@ impl WebHandle {
         })
     }
 
-    /// Moves the obstacle (E2) to `[x, y, z]` (clamped into the search box); in Policy mode
-    /// the policy replans. Returns the state; throws for anything but three finite numbers,
-    /// and in E1.
+    /// Moves the obstacle (E2, E3) to `[x, y, z]` (clamped into the search box) and, in E3,
+    /// gives it `radius` (metres; left out: the radius stays); in Policy mode the policy
+    /// replans. Returns the state; throws for anything but three finite numbers, a radius that
+    /// is not a number in `(0, 0.5]`, a radius in E2 (the paper's obstacle has one size), and
+    /// in E1. Nothing changes when it throws.
     #[wasm_bindgen(js_name = setObstacle, unchecked_return_type = "State")]
-    pub fn set_obstacle(&self, xyz_value: JsValue) -> Result<JsValue, JsError> {
+    pub fn set_obstacle(
+        &self,
+        xyz_value: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "number | undefined")] radius: JsValue,
+    ) -> Result<JsValue, JsError> {
         let centre = xyz("setObstacle", &xyz_value)?;
-        self.apply(|app| app.playground.set_obstacle(centre).map(drop))
+        let radius = match radius.is_undefined() || radius.is_null() {
+            true => None,
+            false => Some(radius.as_f64().ok_or_else(|| {
+                JsError::new(&format!(
+                    "setObstacle's radius is a number of metres, got {}",
+                    js_sys::JSON::stringify(&radius)
+                        .ok()
+                        .and_then(|s| s.as_string())
+                        .unwrap_or_else(|| format!("{radius:?}"))
+                ))
+            })?),
+        };
+        self.apply(|app| app.playground.place_obstacle(centre, radius).map(drop))
     }
 
     /// The plan the robot plays: `{ path, steps, outcome, reward, summary, positionError,

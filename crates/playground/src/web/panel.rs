@@ -242,8 +242,15 @@ impl Panel {
             } else {
                 "outcome failed"
             };
+            let clearance = plan.min_clearance().map_or(String::new(), |c| {
+                format!(" · clearance to the obstacle {:.1} cm", 100.0 * c)
+            });
             (
-                format!("Plan: {} · reward {:.3}", plan.summary(), plan.reward()),
+                format!(
+                    "Plan: {} · reward {:.3}{clearance}",
+                    plan.summary(),
+                    plan.reward()
+                ),
                 class,
             )
         });

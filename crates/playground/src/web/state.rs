@@ -25,8 +25,12 @@ export interface PlanInfo {
   path: Vec3[]; steps: number; outcome: Outcome; reward: number;
   /** "reached in 5 steps", "obstacle collision at step 3", … */
   summary: string; positionError: number; target: Vec3; obstacle: Vec3 | null;
+  obstacleRadius: number | null;
   /** Distance to the target (m) and reward after each step. */
   distances: number[]; rewards: number[];
+  /** The smallest distance between the robot and the obstacle's test box over each step's
+   * move (m; 0 in contact; null without an obstacle), and over the whole plan. */
+  clearances: (number | null)[]; minClearance: number | null;
   /** The network input (achieved ‖ desired ‖ observation) and action of each step. */
   observations: number[][]; actions: number[][];
 }
@@ -37,7 +41,7 @@ export interface Metrics {
 }
 /** A shipped policy (`policies/manifest.json`). */
 export interface PolicyInfo {
-  id: string; robot: string; env: "e1" | "e2"; algo: string; her: boolean; label: string;
+  id: string; robot: string; env: "e1" | "e2" | "e3"; algo: string; her: boolean; label: string;
   path: string; transferBytes: number; transferGzipBytes: number; evaluation: Metrics | null;
 }
 /** The success map as far as it is computed. */
@@ -47,20 +51,24 @@ export interface SuccessMapInfo {
 }
 /** `reachlab.state()`. */
 export interface State {
-  robot: string; robotName: string; env: "e1" | "e2"; backend: "webgpu" | "webgl2";
+  robot: string; robotName: string; env: "e1" | "e2" | "e3"; backend: "webgpu" | "webgl2";
   frames: number; firstFrameMs: number | null; firstMotionMs: number | null;
   joints: number[]; jointNames: string[]; ee: Vec3; target: Vec3; requestedTarget: Vec3;
   distance: number; ik: "reached" | "unreachable" | "manual"; converged: boolean;
   clamped: boolean; showColliders: boolean; showRobot: boolean;
   targetScreen: [number, number] | null; eeScreen: [number, number] | null;
-  obstacle: Vec3 | null; obstacleScreen: [number, number] | null; obstacleMoved: boolean;
+  obstacle: Vec3 | null; obstacleRadius: number | null;
+  /** E3: the environment draws its obstacle every episode and its policies see it. */
+  obstacleRandom: boolean;
+  obstacleScreen: [number, number] | null; obstacleMoved: boolean;
   /** The camera's viewing direction (world). */
   cameraForward: Vec3;
   policyBlindToObstacle: boolean; canvasSize: [number, number]; status: string;
   stopped: boolean; mode: "policy" | "ik"; policyActive: boolean; policy: string | null;
   policyStatus: "starting" | "none" | "loading" | "ready" | "error";
   policyMessage: string; policies: string[];
-  plan: { steps: number; outcome: Outcome; reward: number; summary: string } | null;
+  plan: { steps: number; outcome: Outcome; reward: number; summary: string;
+          minClearance: number | null } | null;
   playing: boolean; paused: boolean; speed: number; stepsPlayed: number;
   demo: { running: boolean; episodes: number; successRate: number;
           meanAbsPositionError: number } | null;
@@ -119,8 +127,24 @@ pub(super) fn plan_info(plan: &Plan) -> Result<JsValue, JsValue> {
             "obstacle",
             plan.obstacle.map_or(JsValue::NULL, |o| numbers(&o)),
         ),
+        (
+            "obstacleRadius",
+            plan.obstacle_radius.map_or(JsValue::NULL, JsValue::from),
+        ),
         ("distances", numbers32(&plan.distances())),
         ("rewards", numbers32(&plan.rewards())),
+        (
+            "clearances",
+            plan.clearances()
+                .iter()
+                .map(|c| c.map_or(JsValue::NULL, JsValue::from))
+                .collect::<Array>()
+                .into(),
+        ),
+        (
+            "minClearance",
+            plan.min_clearance().map_or(JsValue::NULL, JsValue::from),
+        ),
         ("observations", observations.into()),
         ("actions", actions.into()),
     ])
@@ -209,6 +233,10 @@ impl WebApp {
                 ("outcome", plan.outcome().as_str().into()),
                 ("reward", plan.reward().into()),
                 ("summary", plan.summary().into()),
+                (
+                    "minClearance",
+                    plan.min_clearance().map_or(JsValue::NULL, JsValue::from),
+                ),
             ])?,
             None => JsValue::NULL,
         };
@@ -278,6 +306,11 @@ impl WebApp {
             ("targetScreen", screen(p.target())),
             ("eeScreen", screen(p.ee_position())),
             ("obstacle", p.obstacle().map_or(JsValue::NULL, point)),
+            (
+                "obstacleRadius",
+                p.obstacle_radius().map_or(JsValue::NULL, JsValue::from),
+            ),
+            ("obstacleRandom", p.obstacle_is_random().into()),
             (
                 "obstacleScreen",
                 p.obstacle().map_or(JsValue::NULL, &screen),
