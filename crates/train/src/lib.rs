@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod evaluate;
 pub mod metrics;
+pub mod obstacles;
 pub mod paper;
 pub mod plot;
 pub mod run;

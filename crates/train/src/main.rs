@@ -188,6 +188,19 @@ enum Command {
         #[arg(long)]
         check_paper_curves: bool,
     },
+    /// Every robot's E3 table (IK, the paper's E2 policy and every E3 policy on the same
+    /// seeded pairs) into docs/e3-evaluation.md.
+    Obstacles {
+        /// Pairs per robot.
+        #[arg(long, default_value_t = 1000)]
+        episodes: usize,
+        /// Seed of the first pair.
+        #[arg(long, default_value_t = 200_000)]
+        seed: u64,
+        /// Output (default docs/e3-evaluation.md).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Success-rate curve of a run as SVG (the paper's curve overlaid when available).
     Plot {
         /// The run directory.
@@ -470,6 +483,11 @@ fn main() -> Result<()> {
             seed,
             json,
         }) => pairs(&robot, policy, episodes, seed, json)?,
+        Some(Command::Obstacles {
+            episodes,
+            seed,
+            out,
+        }) => obstacles_doc(episodes, seed, out)?,
         Some(Command::Tables {
             pretrained_dir,
             out,
@@ -531,63 +549,18 @@ fn main() -> Result<()> {
 
 /// `train pairs`: straight-line IK and every given policy on the same E3 pairs.
 fn pairs(robot: &str, dirs: Vec<PathBuf>, episodes: usize, seed: u64, json: bool) -> Result<()> {
-    use eval::{Planner, evaluate_pairs, judging_env};
-    let pairs_descriptor = env::EnvDescriptor::paper(robot, robots::EnvId::E3);
+    use train::obstacles;
+    let root = repo_root();
     let dirs = if dirs.is_empty() {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../pretrained")
-            .join(robot);
-        let mut found = Vec::new();
-        for e in ["e2", "e3"] {
-            if let Ok(entries) = std::fs::read_dir(root.join(e)) {
-                let mut here: Vec<PathBuf> = entries
-                    .flatten()
-                    .map(|d| d.path())
-                    .filter(|p| p.join("policy.json").is_file())
-                    .collect();
-                here.sort();
-                found.extend(here);
-            }
-        }
-        found
+        obstacles::default_dirs(&root.join("pretrained"), robot)
     } else {
         dirs
     };
-    let mut rows = Vec::new();
-    let mut pair_env = pairs_descriptor.build()?;
-    let mut ik_env = judging_env(&pairs_descriptor)?;
-    let (m, _) = evaluate_pairs(
-        Planner::StraightIk,
-        &mut ik_env,
-        &mut pair_env,
-        episodes,
-        seed,
-    )?;
-    rows.push(("straight-line IK".to_owned(), m));
-    for dir in &dirs {
-        let (policy, _, _) = train::evaluate::load(dir)?;
-        let descriptor = eval::descriptor_of(&policy)?;
-        let mut env = judging_env(&descriptor)?;
-        let (m, _) = evaluate_pairs(
-            Planner::Policy(&policy),
-            &mut env,
-            &mut pair_env,
-            episodes,
-            seed,
-        )
-        .with_context(|| format!("judging {}", dir.display()))?;
-        let label = format!(
-            "{} {} policy ({})",
-            descriptor.env.as_str().to_uppercase(),
-            policy.meta().algo.to_uppercase(),
-            dir.strip_prefix(repo_root()).unwrap_or(dir).display()
-        );
-        rows.push((label, m));
-    }
+    let rows = obstacles::judge(robot, &dirs, episodes, seed, &root)?;
     if json {
         let v: Vec<serde_json::Value> = rows
             .iter()
-            .map(|(l, m)| serde_json::json!({ "planner": l, "metrics": m }))
+            .map(|r| serde_json::json!({ "planner": r.label, "dir": r.dir, "metrics": r.metrics }))
             .collect();
         println!(
             "{}",
@@ -600,21 +573,34 @@ fn pairs(robot: &str, dirs: Vec<PathBuf>, episodes: usize, seed: u64, json: bool
     println!(
         "{robot}: {episodes} E3 pairs (seeds {seed}…), swept collision checks for every planner\n"
     );
-    println!(
-        "| planner | success | obstacle collisions | self-collisions | mean length | mean abs. position error, mm | mean min clearance, mm | min clearance, mm |"
-    );
-    println!("|---|---|---|---|---|---|---|---|");
-    for (l, m) in rows {
-        println!(
-            "| {l} | {:.3} | {:.3} | {:.3} | {:.2} | {:.1} | {:.1} | {:.1} |",
-            m.success_rate,
-            m.collision_rate,
-            m.self_collision_rate,
-            m.mean_episode_length,
-            1e3 * m.mean_abs_position_error,
-            1e3 * m.mean_min_clearance,
-            1e3 * m.min_clearance
+    print!("{}", obstacles::robot_table(&rows));
+    Ok(())
+}
+
+/// `train obstacles`: every robot's E3 table into one document.
+fn obstacles_doc(episodes: usize, seed: u64, out: Option<PathBuf>) -> Result<()> {
+    use train::obstacles;
+    let root = repo_root();
+    let mut tables = Vec::new();
+    for id in robots::BUILTIN {
+        let name = robots::builtin(id)
+            .map(|p| p.spec.name.clone())
+            .unwrap_or_else(|_| id.to_owned());
+        let dirs = obstacles::default_dirs(&root.join("pretrained"), id);
+        let started = std::time::Instant::now();
+        let rows = obstacles::judge(id, &dirs, episodes, seed, &root)?;
+        eprintln!(
+            "{id}: {} planners on {episodes} pairs in {:.1} s",
+            rows.len(),
+            started.elapsed().as_secs_f64()
         );
+        tables.push((id.to_owned(), name, rows));
     }
+    let out = out.unwrap_or_else(|| root.join("docs/e3-evaluation.md"));
+    train::run::write_atomic(
+        &out,
+        obstacles::document(&tables, episodes, seed).as_bytes(),
+    )?;
+    println!("wrote {}", out.display());
     Ok(())
 }
