@@ -10,6 +10,12 @@ use crate::PlaygroundError;
 /// The `format` of a manifest this crate reads.
 pub const MANIFEST_FORMAT: &str = "reachlab-policies/1";
 
+/// The largest policy file the page reads (bytes): the manifest, a `policy.json` or a weights
+/// file, fetched or dropped. The shipped weights are about 0.55 MB; a larger fetched file is
+/// refused before it is read where the server says its length (else once read), a larger
+/// dropped file before it is read.
+pub const MAX_POLICY_FILE_BYTES: u64 = 16 << 20;
+
 /// One file of a policy folder, as shipped.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 pub struct PolicyFile {

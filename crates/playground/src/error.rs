@@ -2,6 +2,7 @@
 
 use eval::EvalError;
 use kinematics::KinematicsError;
+use policy::PolicyError;
 use robots::{EnvId, SpecError};
 
 /// Why a playground call was refused. The state is unchanged after every error.
@@ -166,6 +167,21 @@ fn listed(available: &[String]) -> String {
 }
 
 impl PlaygroundError {
+    /// For a [`PolicyLoad`](Self::PolicyLoad) error, the file it is about, for messages: the
+    /// weights (`weights`) when they do not fit the network (truncated, garbled, other shapes
+    /// than `policy.json` describes), else the metadata (`json`: not JSON, another format, a
+    /// network or environment that cannot be built or does not fit). `None` for other errors.
+    pub fn policy_file<'a>(&self, json: &'a str, weights: &'a str) -> Option<&'a str> {
+        match self {
+            Self::PolicyLoad {
+                source: EvalError::Policy(PolicyError::Weights { .. }),
+                ..
+            } => Some(weights),
+            Self::PolicyLoad { .. } => Some(json),
+            _ => None,
+        }
+    }
+
     /// The loading error of robot `id`: [`UnknownRobot`](Self::UnknownRobot) for an id that is
     /// not embedded, [`Robot`](Self::Robot) otherwise.
     pub(crate) fn loading(id: &str, source: SpecError) -> Self {

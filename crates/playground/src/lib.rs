@@ -17,6 +17,8 @@
 //!   the search box (yellow) and target box (green) as in the paper's Figure 5, the target, the
 //!   colliders' boxes on demand;
 //! - [`stats`]: frame-time statistics for benchmarks;
+//! - [`share`]: the URL parameters (the scene a link restores; unknown ones noticed);
+//! - [`dropped`]: a policy's two files dropped onto the page, checked before they are read;
 //! - `web` (wasm32 only): the page — canvas, plain HTML controls, the `window.reachlab` API
 //!   (see `web/index.html` and the README for the page, `cargo xtask serve` to run it).
 //!
@@ -42,6 +44,7 @@ pub mod catalog;
 pub mod clock;
 pub mod drag;
 pub mod driver;
+pub mod dropped;
 mod error;
 pub mod follow;
 pub mod look;

@@ -439,10 +439,50 @@ pub(crate) mod tests {
         let error = Planner::from_bytes("x/e1/td3", "{", E1_WEIGHTS, &Device::flex()).unwrap_err();
         assert!(matches!(error, PlaygroundError::PolicyLoad { .. }));
         assert!(error.to_string().contains("x/e1/td3"), "{error}");
+        assert_eq!(
+            error.policy_file("policy.json", "actor.bpk"),
+            Some("policy.json")
+        );
         let truncated = &E1_WEIGHTS[..E1_WEIGHTS.len() / 2];
-        assert!(matches!(
-            Planner::from_bytes("ur3/e1/td3", E1_JSON, truncated, &Device::flex()),
-            Err(PlaygroundError::PolicyLoad { .. })
-        ));
+        let error =
+            Planner::from_bytes("ur3/e1/td3", E1_JSON, truncated, &Device::flex()).unwrap_err();
+        assert!(matches!(error, PlaygroundError::PolicyLoad { .. }));
+        assert_eq!(
+            error.policy_file("policy.json", "actor.bpk"),
+            Some("actor.bpk")
+        );
+        // Garbled weights of the right length, and a network of other shapes than the weights'.
+        let garbled: Vec<u8> = E1_WEIGHTS
+            .iter()
+            .map(|b| b.wrapping_mul(31) ^ 0x5a)
+            .collect();
+        let error =
+            Planner::from_bytes("ur3/e1/td3", E1_JSON, &garbled, &Device::flex()).unwrap_err();
+        assert_eq!(
+            error.policy_file("policy.json", "actor.bpk"),
+            Some("actor.bpk"),
+            "{error}"
+        );
+        let other = E1_JSON.replacen("256", "64", 1);
+        let error =
+            Planner::from_bytes("ur3/e1/td3", &other, E1_WEIGHTS, &Device::flex()).unwrap_err();
+        assert_eq!(
+            error.policy_file("policy.json", "actor.bpk"),
+            Some("actor.bpk"),
+            "{error}"
+        );
+        let robot = E1_JSON.replace("\"robot\": \"ur3\"", "\"robot\": \"r2d2\"");
+        assert_ne!(robot, E1_JSON);
+        let error =
+            Planner::from_bytes("ur3/e1/td3", &robot, E1_WEIGHTS, &Device::flex()).unwrap_err();
+        assert_eq!(
+            error.policy_file("policy.json", "actor.bpk"),
+            Some("policy.json"),
+            "{error}"
+        );
+        assert_eq!(
+            PlaygroundError::NoObstacle { env: EnvId::E1 }.policy_file("a", "b"),
+            None
+        );
     }
 }

@@ -1,13 +1,29 @@
 //! Shareable state: the page's URL parameters
 //! `?robot=&env=&algo=&mode=&target=x,y,z&obstacle=x,y,z&seed=` read into a [`Scene`] (every
 //! unknown or malformed value replaced by its default, with a message saying so) and written
-//! back ([`Scene::query`]) for the "copy link" control.
+//! back ([`Scene::query`]) for the "copy link" control. Parameters the page does not know, given
+//! twice, or longer than [`MAX_PARAM_CHARS`] are ignored with a message too
+//! ([`unknown_params`]).
 
 use glam::DVec3;
 use robots::EnvId;
 
 use crate::Mode;
 use crate::app::resolve_robot_id;
+
+/// The URL parameters the page reads: the scene's, and `backend` (`webgl2` | `webgpu`).
+pub const KNOWN_PARAMS: &[&str] = &[
+    "robot", "env", "algo", "mode", "target", "obstacle", "seed", "backend",
+];
+
+/// The longest value a URL parameter may have (characters); a longer one is ignored with a
+/// message (which quotes only its length), so a crafted link cannot flood the page's message
+/// box.
+pub const MAX_PARAM_CHARS: usize = 200;
+
+/// The most messages about unknown or repeated parameter names ([`unknown_params`]); the
+/// rest are counted in one more line.
+pub const MAX_PARAM_NOTICES: usize = 5;
 
 /// A scene as the URL describes it.
 #[derive(Clone, Debug, PartialEq)]
@@ -80,6 +96,41 @@ pub fn parse_env(id: &str) -> Option<EnvId> {
     }
 }
 
+/// The messages about the URL's parameter names (`names`: every name in the query, in order,
+/// repeats included): one per name the page does not read ([`KNOWN_PARAMS`]) and per known name
+/// given more than once (the first value counts), at most [`MAX_PARAM_NOTICES`] and a count of
+/// the rest. Names are quoted up to [`MAX_PARAM_CHARS`] characters.
+pub fn unknown_params<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<String> {
+    let mut seen: Vec<&str> = Vec::new();
+    let mut notices = Vec::new();
+    for name in names {
+        if KNOWN_PARAMS.contains(&name) {
+            if seen.contains(&name) {
+                notices.push(format!(
+                    "`{name}` is given more than once; the first value counts"
+                ));
+            }
+            seen.push(name);
+        } else {
+            let shown: String = name.chars().take(MAX_PARAM_CHARS).collect();
+            let more = if shown.len() < name.len() { "…" } else { "" };
+            notices.push(format!(
+                "unknown URL parameter `{shown}{more}` ignored (the page reads {})",
+                KNOWN_PARAMS.join(", ")
+            ));
+        }
+    }
+    notices.dedup();
+    if notices.len() > MAX_PARAM_NOTICES {
+        let rest = notices.len() - MAX_PARAM_NOTICES;
+        notices.truncate(MAX_PARAM_NOTICES);
+        notices.push(format!(
+            "… and {rest} more unknown or repeated URL parameters"
+        ));
+    }
+    notices
+}
+
 impl Scene {
     /// Reads a scene from URL parameters (`param(name)` gives a parameter's value). Returns the
     /// scene and one message per value that was unknown or malformed and replaced by its
@@ -87,7 +138,18 @@ impl Scene {
     pub fn parse(param: impl Fn(&str) -> Option<String>) -> (Self, Vec<String>) {
         let mut scene = Self::default();
         let mut messages = Vec::new();
-        let get = |name: &str| param(name).filter(|v| !v.is_empty());
+        let mut long = Vec::new();
+        let mut get = |name: &str| {
+            let value = param(name).filter(|v| !v.is_empty())?;
+            let chars = value.chars().count();
+            if chars > MAX_PARAM_CHARS {
+                long.push(format!(
+                    "`{name}=` is {chars} characters long (at most {MAX_PARAM_CHARS}); ignored"
+                ));
+                return None;
+            }
+            Some(value)
+        };
         let (robot, unknown) = resolve_robot_id(get("robot").as_deref());
         scene.robot = robot.to_owned();
         if let Some(error) = unknown {
@@ -130,6 +192,7 @@ impl Scene {
                 )),
             }
         }
+        messages.append(&mut long);
         (scene, messages)
     }
 
@@ -223,5 +286,39 @@ mod tests {
         assert_eq!(parse(&[("target", "nan,0,0")]).1.len(), 1);
         assert_eq!(parse(&[]).0.query(), "?robot=ur3&env=e1&seed=0");
         assert_eq!(format_point(DVec3::new(-0.0, 0.1, 1.0)), "0,0.1,1");
+    }
+
+    #[test]
+    fn overlong_values_are_ignored_and_quoted_by_length_only() {
+        let long = "1".repeat(MAX_PARAM_CHARS + 1);
+        let (scene, messages) = parse(&[("seed", long.as_str()), ("env", "e2")]);
+        assert_eq!(scene.seed, 0);
+        assert_eq!(scene.env, EnvId::E2, "the other parameters still apply");
+        assert_eq!(messages.len(), 1, "{messages:?}");
+        assert!(messages[0].contains("`seed=` is 201 characters long"));
+        assert!(messages[0].len() < 100, "the value is not echoed");
+        let just = "7".repeat(MAX_PARAM_CHARS);
+        assert!(parse(&[("algo", just.as_str())]).1.is_empty());
+    }
+
+    #[test]
+    fn unknown_and_repeated_names_get_a_notice_each_up_to_the_cap() {
+        assert!(unknown_params(["robot", "env", "backend", "seed"]).is_empty());
+        let notices = unknown_params(["robot", "zoom", "robot", "<b>x</b>"]);
+        assert_eq!(notices.len(), 3, "{notices:?}");
+        assert!(notices[0].contains("unknown URL parameter `zoom` ignored"));
+        assert!(notices[1].contains("`robot` is given more than once"));
+        assert!(notices[2].contains("`<b>x</b>`"));
+        let many: Vec<String> = (0..40).map(|i| format!("k{i}")).collect();
+        let notices = unknown_params(many.iter().map(String::as_str));
+        assert_eq!(notices.len(), MAX_PARAM_NOTICES + 1);
+        assert!(
+            notices[MAX_PARAM_NOTICES].contains("35 more"),
+            "{notices:?}"
+        );
+        let long = "k".repeat(10_000);
+        let notices = unknown_params([long.as_str()]);
+        assert!(notices[0].len() < MAX_PARAM_CHARS + 200, "the name is cut");
+        assert!(notices[0].contains('…'));
     }
 }
