@@ -6,34 +6,139 @@
 //   reachlab.setTarget([x, y, z])  -> state    (metres; clamped into the search box)
 //   reachlab.setJoints([...])      -> state    (radians / metres, clamped to the limits)
 //   reachlab.robots(), reset(), showColliders(bool), showRobot(bool),
-//   setContinuous(bool), frameStats(), simulateGpuLoss(), testPanic()
+//   setContinuous(bool), frameStats(), simulateGpuLoss(fallBack?), testPanic()
 //   await reachlab.setEnv('e2'), setPolicy('ddpg'), setMode('policy' | 'ik')
 //   reachlab.setObstacle([x, y, z]), plan(), play(), pause(), stepOnce(), setSpeed(x)
 //   await reachlab.runEpisodes(n, seed) -> the paper's metrics, as `train eval` computes them
 //   reachlab.startDemo(), stopDemo(), randomTarget(), showSuccessMap(bool, z), link()
+//
+// After a panic the module has aborted: every call then throws an Error naming the panic (and
+// a call in flight rejects) instead of calling into it; the page shows the panic and a reload
+// button. Once loaded, the page also works offline (sw.js).
 import init, { start } from './playground.js';
 
+const root = document.documentElement;
 const message = document.getElementById('message');
+const reload = document.getElementById('reload');
+reload?.addEventListener('click', () => location.reload());
 
 /** Shows an error over the canvas unless one is already shown (the first error explains). */
 function showError(text) {
   console.error(text);
+  if (reload) reload.hidden = false;
   if (!message || (!message.hidden && message.classList.contains('error'))) return;
   message.textContent = text;
   message.className = 'message error';
   message.hidden = false;
 }
 
+/** The panic's message once the module has crashed (its panic hook sets `data-crashed`). */
+const crashed = () => root.dataset.crashed;
+
+let onCrash;
+/** Settles (rejects) once the module has crashed: calls in flight then fail, never hang. */
+const crash = new Promise((_, reject) => {
+  onCrash = reject;
+});
+crash.catch(() => {});
+
+/** The module has crashed (`text`: the panic, or the trap that aborted it). */
+function markCrashed(text) {
+  if (!crashed()) root.dataset.crashed = text;
+  root.dataset.stopped = '';
+  if (reload) reload.hidden = false;
+  onCrash(crashedError());
+}
+new MutationObserver(() => crashed() && markCrashed(crashed())).observe(root, {
+  attributes: true,
+  attributeFilter: ['data-crashed'],
+});
+
+const crashedError = () =>
+  new Error(`The playground crashed (${crashed()}); reload the page to start again`);
+
+/** `error` as a script sees it: a trap of the aborted module becomes the crash's Error. */
+function rethrown(error) {
+  if (error instanceof WebAssembly.RuntimeError) {
+    markCrashed(error.message);
+    return crashedError();
+  }
+  return crashed() ? crashedError() : error;
+}
+
+/** The API, guarded: after a crash every call throws instead of calling into the module. */
+function guard(api) {
+  return new Proxy(api, {
+    get(target, key) {
+      const value = Reflect.get(target, key);
+      if (typeof value !== 'function') return value;
+      return (...args) => {
+        if (crashed()) throw crashedError();
+        let out;
+        try {
+          out = value.apply(target, args);
+        } catch (error) {
+          throw rethrown(error);
+        }
+        if (!(out instanceof Promise)) return out;
+        return Promise.race([out, crash]).catch((error) => {
+          throw rethrown(error);
+        });
+      };
+    },
+  });
+}
+
 // A panic aborts the module; the calls after it fail with a RuntimeError. The panic hook has
 // already put its message on the page; anything else that escapes lands here.
-window.addEventListener('error', (event) => showError(`Unexpected error: ${event.message}`));
-window.addEventListener('unhandledrejection', (event) =>
-  showError(`Unexpected error: ${event.reason?.message ?? event.reason}`));
+window.addEventListener('error', (event) => {
+  if (event.error instanceof WebAssembly.RuntimeError) markCrashed(event.message);
+  showError(`Unexpected error: ${event.message}`);
+});
+window.addEventListener('unhandledrejection', (event) => {
+  if (event.reason instanceof WebAssembly.RuntimeError) markCrashed(event.reason.message);
+  showError(`Unexpected error: ${event.reason?.message ?? event.reason}`);
+});
+
+/**
+ * Offline use: registers sw.js (a network-first cache of what the page fetches). The page that
+ * registers it is not yet controlled by it, so it sends the worker every same-origin URL it has
+ * fetched and goes on fetching (the wasm, the policies chosen), for the worker to cache.
+ */
+async function keepOffline() {
+  if (!('serviceWorker' in navigator)) return;
+  try {
+    await navigator.serviceWorker.register('sw.js');
+    const { active } = await navigator.serviceWorker.ready;
+    if (navigator.serviceWorker.controller || !active) return;
+    const sameOrigin = (url) => {
+      try {
+        return new URL(url).origin === location.origin;
+      } catch {
+        return false;
+      }
+    };
+    const send = (urls) => {
+      const list = urls.filter(sameOrigin);
+      if (list.length) active.postMessage({ type: 'cache', urls: list });
+    };
+    const page = new URL(location.href);
+    page.search = '';
+    page.hash = '';
+    new PerformanceObserver((entries) => send(entries.getEntries().map((e) => e.name))).observe({
+      type: 'resource',
+    });
+    send([page.href, ...performance.getEntriesByType('resource').map((e) => e.name)]);
+  } catch (error) {
+    console.warn('The playground will not work offline:', error);
+  }
+}
 
 try {
   await init(); // fetches playground_bg.wasm beside playground.js
-  window.reachlab = await start();
-  document.documentElement.dataset.ready = 'true';
+  window.reachlab = guard(await start());
+  root.dataset.ready = 'true';
+  keepOffline();
 } catch (error) {
   showError(`The playground could not start: ${error?.message ?? error}`);
   document.getElementById('status').textContent = 'Not running.';

@@ -84,7 +84,12 @@ export async function serveSite(dir = siteDir) {
   const { port } = server.address();
   return {
     url: `http://127.0.0.1:${port}/`,
-    close: () => new Promise((resolve) => server.close(resolve)),
+    // Open keep-alive connections too: a closed server answers nothing (the offline test).
+    close: () =>
+      new Promise((resolve) => {
+        server.close(resolve);
+        server.closeAllConnections();
+      }),
   };
 }
 

@@ -35,8 +35,9 @@ const distance = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 const pngPixel = (page, png, x, y) =>
   page.evaluate(
     async ([base64, x, y]) => {
-      const blob = await (await fetch(`data:image/png;base64,${base64}`)).blob();
-      const bitmap = await createImageBitmap(blob);
+      // Decoded from bytes, not fetched: the page's CSP allows same-origin fetches only.
+      const bytes = Uint8Array.from(atob(base64), (c) => c.charCodeAt(0));
+      const bitmap = await createImageBitmap(new Blob([bytes], { type: 'image/png' }));
       const context = new OffscreenCanvas(bitmap.width, bitmap.height).getContext('2d');
       context.drawImage(bitmap, 0, 0);
       return Array.from(context.getImageData(x, y, 1, 1).data);
@@ -55,8 +56,8 @@ function comparePngs(page, a, b) {
   return page.evaluate(
     async ([a, b]) => {
       const decode = async (base64) => {
-        const blob = await (await fetch(`data:image/png;base64,${base64}`)).blob();
-        const bitmap = await createImageBitmap(blob);
+        const bytes = Uint8Array.from(atob(base64), (c) => c.charCodeAt(0));
+        const bitmap = await createImageBitmap(new Blob([bytes], { type: 'image/png' }));
         const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
         const context = canvas.getContext('2d');
         context.drawImage(bitmap, 0, 0);
@@ -236,15 +237,21 @@ test('scripted calls: a target outside the search box is clamped; bad input thro
   await context.close();
 });
 
-test('a lost GPU context shows a message, not a frozen canvas', async () => {
-  const { page, context } = await openPage(browser, server.url, '?robot=ur3');
+test('a lost GPU context is replaced and the page says so, not a frozen canvas', async () => {
+  const { page, context, errors } = await openPage(browser, server.url, '?robot=ur3&mode=ik');
+  const frames = (await state(page)).frames;
   await page.evaluate(() => window.reachlab.simulateGpuLoss());
-  await page.waitForFunction(() => !document.getElementById('message').hidden);
+  await page.waitForFunction(() => /recovered|fell back/.test(document.getElementById('message').textContent));
   const box = await message(page);
   console.log(`message: ${box.text}`);
-  assert.match(box.kind, /error/);
+  assert.match(box.kind, /warning/);
   assert.match(box.text, /lost/);
-  assert.equal((await state(page)).stopped, true);
+  const s = await page.evaluate(() => window.reachlab.setTarget([0.3, 0.05, 0.1]));
+  assert.equal(s.stopped, false);
+  assert.equal(s.gpuLosses, 1);
+  assert.equal(s.backend, backend, 'the same backend again');
+  await nextFrame(page, frames);
+  assert.deepEqual(errors.filter((e) => !/lost|GPU/i.test(e)), []);
   await context.close();
 });
 

@@ -10,7 +10,9 @@
 //! 3. the module, its JS glue and `web/{index.html, main.js, style.css}` into `web/dist/`, every
 //!    URL relative, so the folder works from any static host (GitHub Pages included);
 //! 4. every policy of `pretrained/` into `web/dist/policies/` with a manifest (`policies.rs`):
-//!    the page fetches the one chosen, it is not part of the wasm.
+//!    the page fetches the one chosen, it is not part of the wasm;
+//! 5. `web/sw.js`, the service worker that keeps the page working offline, with the build's
+//!    hash in its cache name ([`build_hash`]): a new build's worker drops older caches.
 //!
 //! The wasm is found under cargo's target directory: `CARGO_TARGET_DIR` when set (relative to
 //! the repository root if relative), else `<repo>/target`.
@@ -34,7 +36,14 @@ const PAGE_FILES: &[&str] = &[
     "index.html",
     "main.js",
     "style.css",
+    "sw.js",
 ];
+
+/// The service worker, copied with [`BUILD_PLACEHOLDER`] replaced by the build's hash.
+const SERVICE_WORKER: &str = "sw.js";
+
+/// What `web/sw.js` says where the build's hash goes.
+const BUILD_PLACEHOLDER: &str = "__REACHLAB_BUILD__";
 
 /// `wasm-opt` settings: smallest size, and the wasm features Rust 1.95's output uses
 /// (`../shared/toolchain.md`).
@@ -126,9 +135,40 @@ pub fn build(root: &Path, install: bool) -> Result<PathBuf> {
             .with_context(|| format!("copying {} into the site", from.display()))?;
     }
     let manifest = policies::copy_into_site(root, &site)?;
+    let worker = std::fs::read_to_string(root.join("web").join(SERVICE_WORKER))
+        .with_context(|| format!("reading web/{SERVICE_WORKER}"))?;
+    if !worker.contains(BUILD_PLACEHOLDER) {
+        bail!("web/{SERVICE_WORKER} has no {BUILD_PLACEHOLDER} for the build's hash");
+    }
+    let hash = build_hash(&site)?;
+    std::fs::write(
+        site.join(SERVICE_WORKER),
+        worker.replace(BUILD_PLACEHOLDER, &hash),
+    )
+    .with_context(|| format!("writing {SERVICE_WORKER} into the site"))?;
     print_weight(&site)?;
     policies::print_sizes(&manifest);
     Ok(site)
+}
+
+/// A hash of the site's page files and policy manifest (FNV-1a, 64 bits, hex): the service
+/// worker's cache name, so that each build caches apart.
+fn build_hash(site: &Path) -> Result<String> {
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    let files = PAGE_FILES
+        .iter()
+        .filter(|f| **f != SERVICE_WORKER)
+        .copied()
+        .chain(["policies/manifest.json"]);
+    for name in files {
+        let path = site.join(name);
+        let bytes = std::fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
+        for byte in name.bytes().chain(bytes) {
+            hash ^= u64::from(byte);
+            hash = hash.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    Ok(format!("{hash:016x}"))
 }
 
 /// Prints each page file's size, raw and gzipped (`gzip -9`, as a static host would serve it).
@@ -257,8 +297,9 @@ fn content_type(path: &Path) -> &'static str {
     }
 }
 
-/// The e2e suite's files: IK mode and the page itself, then Policy mode.
-pub const E2E_FILES: [&str; 2] = ["playground.test.mjs", "policy.test.mjs"];
+/// The e2e suite's files: IK mode and the page itself, Policy mode, then the faults the page
+/// survives (GPU loss, panics, bad files and URLs, drops, same origin, offline).
+pub const E2E_FILES: [&str; 3] = ["playground.test.mjs", "policy.test.mjs", "faults.test.mjs"];
 
 /// The two e2e runs: the Chromium flags each uses live in `tests/e2e/browser.mjs`.
 pub const E2E_BACKENDS: [&str; 2] = ["webgl2", "webgpu"];

@@ -102,28 +102,33 @@ pub fn parse_env(id: &str) -> Option<EnvId> {
 /// the rest. Names are quoted up to [`MAX_PARAM_CHARS`] characters.
 pub fn unknown_params<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<String> {
     let mut seen: Vec<&str> = Vec::new();
-    let mut notices = Vec::new();
+    let mut notices: Vec<String> = Vec::new();
+    let mut rest = 0usize;
     for name in names {
-        if KNOWN_PARAMS.contains(&name) {
-            if seen.contains(&name) {
-                notices.push(format!(
-                    "`{name}` is given more than once; the first value counts"
-                ));
+        let notice = if KNOWN_PARAMS.contains(&name) {
+            if !seen.contains(&name) {
+                seen.push(name);
+                continue;
             }
-            seen.push(name);
+            format!("`{name}` is given more than once; the first value counts")
         } else {
             let shown: String = name.chars().take(MAX_PARAM_CHARS).collect();
             let more = if shown.len() < name.len() { "…" } else { "" };
-            notices.push(format!(
+            format!(
                 "unknown URL parameter `{shown}{more}` ignored (the page reads {})",
                 KNOWN_PARAMS.join(", ")
-            ));
+            )
+        };
+        if notices.contains(&notice) {
+            continue;
+        }
+        if notices.len() < MAX_PARAM_NOTICES {
+            notices.push(notice);
+        } else {
+            rest += 1;
         }
     }
-    notices.dedup();
-    if notices.len() > MAX_PARAM_NOTICES {
-        let rest = notices.len() - MAX_PARAM_NOTICES;
-        notices.truncate(MAX_PARAM_NOTICES);
+    if rest > 0 {
         notices.push(format!(
             "… and {rest} more unknown or repeated URL parameters"
         ));

@@ -192,9 +192,16 @@ impl WebHandle {
     }
 
     /// Test hook: loses the GPU on purpose (WebGL: `WEBGL_lose_context`; WebGPU: destroys the
-    /// device), to check that the page says so.
+    /// device), to check that the page recovers and says so. `fallBack`: the recovery skips the
+    /// backends the page started with and goes straight to WebGL2, as when they fail.
     #[wasm_bindgen(js_name = simulateGpuLoss)]
-    pub fn simulate_gpu_loss(&self) -> Result<(), JsError> {
+    pub fn simulate_gpu_loss(&self, fall_back: Option<bool>) -> Result<(), JsError> {
+        if stopped() {
+            return Err(JsError::new("the playground has stopped; reload the page"));
+        }
+        if fall_back == Some(true) {
+            super::recover::fall_back_next_time();
+        }
         let app = self.shared.app.borrow();
         app.gpu
             .lose(&app.dom.canvas)

@@ -29,6 +29,8 @@ pub mod ids {
     pub const STATUS: &str = "status";
     /// The message box over the canvas (warnings and errors).
     pub const MESSAGE: &str = "message";
+    /// The button under it that reloads the page, shown once the page has stopped.
+    pub const RELOAD: &str = "reload";
 }
 
 /// One joint's slider and the text beside it.
@@ -83,6 +85,23 @@ impl Dom {
         web_sys::UrlSearchParams::new_with_str(&search)
             .ok()?
             .get(name)
+    }
+
+    /// Every parameter name of the URL's query, in order, repeats included.
+    pub(super) fn query_names(&self) -> Vec<String> {
+        let Some(params) = self
+            .window
+            .location()
+            .search()
+            .ok()
+            .and_then(|search| web_sys::UrlSearchParams::new_with_str(&search).ok())
+        else {
+            return Vec::new();
+        };
+        let Ok(Some(keys)) = js_sys::try_iter(&params.keys()) else {
+            return Vec::new();
+        };
+        keys.filter_map(|key| key.ok()?.as_string()).collect()
     }
 
     /// Sets URL parameter `name` (without reloading or adding a history entry).

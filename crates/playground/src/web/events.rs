@@ -1,16 +1,18 @@
-//! Event wiring: the canvas's pointer and wheel events, the controls and the window, each
-//! routed to the playground through the frame loop's [`Shared`].
+//! Event wiring: the canvas's pointer and wheel events, the controls, the window and dropped
+//! files, each routed to the playground through the frame loop's [`Shared`].
 
 use std::rc::Rc;
 
 use wasm_bindgen::JsCast as _;
 use wasm_bindgen::prelude::{Closure, JsValue};
 use web_sys::{
-    AddEventListenerOptions, Event, HtmlInputElement, MouseEvent, PointerEvent, WheelEvent,
+    AddEventListenerOptions, Event, HtmlCanvasElement, HtmlInputElement, MouseEvent, PointerEvent,
+    WheelEvent,
 };
 
 use super::frame::Shared;
-use super::messages::{Level, show_message, stop, stopped};
+use super::messages::{Level, show_message, stopped};
+use super::recover;
 use crate::PointerButton;
 
 /// Adds a listener that lives as long as the page.
@@ -33,30 +35,23 @@ pub(super) fn listen<E: wasm_bindgen::convert::FromWasmAbi + 'static>(
     Ok(())
 }
 
-/// Wires the canvas's pointer and wheel events, the controls and the window.
-pub(super) fn wire(shared: &Rc<Shared>) -> Result<(), JsValue> {
+/// Wires the canvas's pointer, wheel and context-loss events: at start and for each fresh
+/// canvas after a GPU loss (`generation`: the GPU that draws into it).
+pub(super) fn wire_canvas(
+    shared: &Rc<Shared>,
+    canvas: &HtmlCanvasElement,
+    generation: u64,
+) -> Result<(), JsValue> {
     let weak = Rc::downgrade(shared);
     let with = move |f: &dyn Fn(&Rc<Shared>)| {
         if let Some(shared) = weak.upgrade().filter(|_| !stopped()) {
             f(&shared);
         }
     };
-    let (canvas, window, robot, show_colliders, show_robot, reset) = {
-        let app = shared.app.borrow();
-        let dom = &app.dom;
-        (
-            dom.canvas.clone(),
-            dom.window.clone(),
-            dom.robot.clone(),
-            dom.show_colliders.clone(),
-            dom.show_robot.clone(),
-            dom.reset.clone(),
-        )
-    };
 
     let w = with.clone();
     let target = canvas.clone();
-    listen(&canvas, "pointerdown", false, move |e: PointerEvent| {
+    listen(canvas, "pointerdown", false, move |e: PointerEvent| {
         let Some(button) = PointerButton::from_dom(e.button()) else {
             return;
         };
@@ -72,7 +67,7 @@ pub(super) fn wire(shared: &Rc<Shared>) -> Result<(), JsValue> {
     })?;
 
     let w = with.clone();
-    listen(&canvas, "pointermove", true, move |e: PointerEvent| {
+    listen(canvas, "pointermove", true, move |e: PointerEvent| {
         let (x, y) = (e.offset_x() as f32, e.offset_y() as f32);
         w(&|s| {
             s.input(|app| {
@@ -89,13 +84,13 @@ pub(super) fn wire(shared: &Rc<Shared>) -> Result<(), JsValue> {
 
     for event in ["pointerup", "pointercancel", "lostpointercapture"] {
         let w = with.clone();
-        listen(&canvas, event, true, move |_: PointerEvent| {
+        listen(canvas, event, true, move |_: PointerEvent| {
             w(&|s| s.input(|app| app.playground.pointer_up()));
         })?;
     }
 
-    let w = with.clone();
-    listen(&canvas, "wheel", false, move |e: WheelEvent| {
+    let w = with;
+    listen(canvas, "wheel", false, move |e: WheelEvent| {
         e.prevent_default();
         // deltaMode: 0 pixels, 1 lines, 2 pages.
         let scale = match e.delta_mode() {
@@ -107,17 +102,44 @@ pub(super) fn wire(shared: &Rc<Shared>) -> Result<(), JsValue> {
         w(&|s| s.input(|app| app.playground.wheel(delta)));
     })?;
 
-    listen(&canvas, "contextmenu", false, |e: MouseEvent| {
+    listen(canvas, "contextmenu", false, |e: MouseEvent| {
         e.prevent_default()
     })?;
 
-    // A lost WebGL context: say so rather than leave a frozen canvas.
-    listen(&canvas, "webglcontextlost", false, |e: Event| {
+    // A lost WebGL context: draw again with a new one (`recover`) rather than leave a frozen
+    // canvas.
+    listen(canvas, "webglcontextlost", false, move |e: Event| {
         e.prevent_default();
-        stop(
-            "The WebGL context was lost (the GPU was reset or is busy elsewhere). Reload the page.",
+        recover::lost(
+            generation,
+            "The WebGL context was lost (the GPU was reset or is busy elsewhere)",
         );
-    })?;
+    })
+}
+
+/// Wires the canvas, the controls, the window and dropped files.
+pub(super) fn wire(shared: &Rc<Shared>) -> Result<(), JsValue> {
+    let weak = Rc::downgrade(shared);
+    let with = move |f: &dyn Fn(&Rc<Shared>)| {
+        if let Some(shared) = weak.upgrade().filter(|_| !stopped()) {
+            f(&shared);
+        }
+    };
+    let (canvas, generation, window, robot, show_colliders, show_robot, reset) = {
+        let app = shared.app.borrow();
+        let dom = &app.dom;
+        (
+            dom.canvas.clone(),
+            app.gpu.generation,
+            dom.window.clone(),
+            dom.robot.clone(),
+            dom.show_colliders.clone(),
+            dom.show_robot.clone(),
+            dom.reset.clone(),
+        )
+    };
+    wire_canvas(shared, &canvas, generation)?;
+    super::dropped::wire(shared, &window)?;
 
     let w = with.clone();
     let select = robot.clone();

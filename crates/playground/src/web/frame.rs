@@ -1,5 +1,6 @@
 //! The frame loop: one `requestAnimationFrame` callback that advances the playground's driver,
-//! draws when something changed and keeps requesting frames only while something moves.
+//! draws when something changed and keeps requesting frames only while something moves. While
+//! a lost GPU is replaced ([`recover`]) it advances the driver and draws nothing.
 
 use std::cell::{Cell, OnceCell, RefCell};
 use std::rc::Rc;
@@ -9,7 +10,8 @@ use wasm_bindgen::prelude::Closure;
 use web_sys::Window;
 
 use super::WebApp;
-use super::messages::{Level, show_message, stop, stopped};
+use super::messages::{Level, show_message, stopped};
+use super::recover;
 use crate::PlaygroundError;
 
 /// The `requestAnimationFrame` callback (its argument: the frame's timestamp, milliseconds).
@@ -131,12 +133,16 @@ impl Shared {
             if moved || mapped {
                 app.sync();
             }
-            let redraw = self.dirty.replace(false) || moved || mapped;
-            let missed = if redraw || self.continuous.get() {
+            // While a lost GPU is being replaced nothing is drawn (the playground goes on);
+            // the new GPU's first frame draws.
+            let redraw = !recover::suspended() && (self.dirty.replace(false) || moved || mapped);
+            let missed = if redraw || (self.continuous.get() && !recover::suspended()) {
                 match app.draw(start) {
                     Ok(drawn) => !drawn,
                     Err(e) => {
-                        stop(&format!("Drawing failed: {e}. Reload the page."));
+                        let generation = app.gpu.generation;
+                        drop(app);
+                        recover::lost(generation, &format!("Drawing failed: {e}"));
                         return;
                     }
                 }

@@ -7,7 +7,6 @@ use wasm_bindgen::JsCast as _;
 use wasm_bindgen::prelude::JsValue;
 use web_sys::HtmlCanvasElement;
 
-use super::messages::stop;
 use crate::Playground;
 
 /// Which graphics API the page draws with.
@@ -55,6 +54,8 @@ pub(super) struct Gpu {
     via_copy: bool,
     /// That texture, sized like the canvas (made on first use and on resize).
     staging: Option<wgpu::Texture>,
+    /// Which GPU of the page's this is ([`super::recover`]).
+    pub(super) generation: u64,
 }
 
 impl Gpu {
@@ -68,9 +69,12 @@ impl Gpu {
     /// MSAA on WebGPU the frame is drawn into an sRGB texture of our own and copied into the
     /// canvas texture (a copy between formats that differ only in sRGB-ness moves the encoded
     /// bytes as they are): the canvas shows the same pixels as on WebGL2.
+    ///
+    /// A lost device is reported to [`super::recover::lost`] under `generation`.
     pub(super) async fn new(
         canvas: &HtmlCanvasElement,
         backends: wgpu::Backends,
+        generation: u64,
     ) -> Result<Self, String> {
         let instance = wgpu::util::new_instance_with_webgpu_detection(wgpu::InstanceDescriptor {
             backends,
@@ -99,11 +103,14 @@ impl Gpu {
             })
             .await
             .map_err(|e| format!("the GPU refused a device: {e}"))?;
-        device.set_device_lost_callback(|reason, message| {
-            stop(&format!(
-                "The GPU device was lost ({reason:?}{}{message}). Reload the page.",
-                if message.is_empty() { "" } else { ": " }
-            ));
+        device.set_device_lost_callback(move |reason, message| {
+            super::recover::lost(
+                generation,
+                &format!(
+                    "The GPU device was lost ({reason:?}{}{message})",
+                    if message.is_empty() { "" } else { ": " }
+                ),
+            );
         });
         let (width, height) = (canvas.width().max(1), canvas.height().max(1));
         let mut config = surface
@@ -140,6 +147,7 @@ impl Gpu {
             backend,
             via_copy,
             staging: None,
+            generation,
         })
     }
 

@@ -73,16 +73,38 @@ pub(super) fn hide_message() {
     }
 }
 
-/// Stops the page and says why.
+/// Stops the page and says why: the message, the reload button (`web/main.js` wires it) and
+/// `data-stopped` on `<html>` (the style sheet dims the controls, which no longer answer).
 pub(super) fn stop(text: &str) {
     STOPPED.store(true, Ordering::Relaxed);
     show_message(Level::Error, text);
+    let Some(document) = web_sys::window().and_then(|w| w.document()) else {
+        return;
+    };
+    if let Some(root) = document.document_element() {
+        root.set_attribute("data-stopped", "").ok();
+    }
+    if let Some(button) = document
+        .get_element_by_id(ids::RELOAD)
+        .and_then(|e| e.dyn_into::<HtmlElement>().ok())
+    {
+        button.set_hidden(false);
+    }
 }
 
-/// Panics show on the page as well as in the console (with `console_error_panic_hook`'s stack).
+/// Panics show on the page as well as in the console (with `console_error_panic_hook`'s stack),
+/// and set `data-crashed` on `<html>` to the panic's message: after a panic the module has
+/// aborted, and `web/main.js` then answers every `window.reachlab` call with an error naming
+/// the panic instead of calling into it.
 pub(super) fn install_panic_hook() {
     std::panic::set_hook(Box::new(|info| {
         console_error_panic_hook::hook(info);
+        if let Some(root) = web_sys::window()
+            .and_then(|w| w.document())
+            .and_then(|d| d.document_element())
+        {
+            root.set_attribute("data-crashed", &info.to_string()).ok();
+        }
         stop(&format!(
             "The playground crashed: {info}. Reload the page to start again."
         ));

@@ -25,13 +25,19 @@
 //! | `messages.rs` | warnings and errors on the page, the panic hook, the stop switch |
 //! | `panel.rs` | the Policy mode's controls and readouts (chart, outcome, vectors, map) |
 //! | `policies.rs` | the manifest, fetching and loading policies, their status |
+//! | `dropped.rs` | a policy's files dropped onto the page |
+//! | `recover.rs` | a lost GPU: a new device, or WebGL2, and the episode goes on |
 //!
 //! # Failures
-//! - a panic shows its message on the page (and in the console, with a stack trace) and stops
-//!   drawing and input: after a panic the module aborts, nothing inside it can be trusted;
+//! - a panic shows its message on the page (and in the console, with a stack trace) and a
+//!   reload button, and stops drawing and input: after a panic the module aborts, nothing
+//!   inside it can be trusted (`web/main.js` answers later API calls with an error);
 //! - a lost GPU context or device (WebGL `webglcontextlost`, the WebGPU device's lost promise,
-//!   a lost surface) shows a message instead of leaving a frozen canvas;
-//! - errors from controls and scripts are shown on the page (and thrown to the script).
+//!   a frame that fails to draw) is replaced by a new one, else by WebGL2, and the page says
+//!   so ([`recover`]); the playground, and an episode in flight, go on meanwhile;
+//! - errors from controls and scripts are shown on the page (and thrown to the script);
+//! - policy files that are missing, too large, garbled or for another robot are refused with
+//!   a message naming the file ([`policies`], [`dropped`]).
 //!
 //! # Policies
 //! At start the page reads `policies/manifest.json` and fetches the scene's policy (the one
@@ -43,17 +49,20 @@
 //! `?robot=<id>` (one of [`robots::BUILTIN`]), `&env=e1|e2`, `&algo=<policy folder>`,
 //! `&mode=policy|ik`, `&target=x,y,z`, `&obstacle=x,y,z`, `&seed=<n>` ([`crate::share`]; an
 //! unknown value shows a message and falls back); `?backend=webgl2` or `?backend=webgpu`
-//! forces a backend (default: WebGPU when an adapter exists, else WebGL2).
+//! forces a backend (default: WebGPU when an adapter exists, else WebGL2). Unknown or repeated
+//! parameters are ignored with a message ([`crate::share::unknown_params`]).
 
 mod api;
 mod controls;
 mod dom;
+mod dropped;
 mod events;
 mod frame;
 mod gpu;
 mod messages;
 mod panel;
 mod policies;
+mod recover;
 mod state;
 
 use render::wgpu;
@@ -135,9 +144,11 @@ impl WebApp {
         Scene {
             robot: p.robot_id().to_owned(),
             env: p.env_id(),
+            // Only a shipped policy: a dropped one cannot be linked to.
             algo: p
                 .policy()
-                .and_then(|d| d.planner().id().rsplit('/').next().map(str::to_owned)),
+                .and_then(|d| self.policies.manifest.as_ref()?.get(d.planner().id()))
+                .map(|entry| entry.algo.clone()),
             mode: Some(p.mode()),
             target: Some(p.requested_target()),
             obstacle: p.obstacle().filter(|_| p.obstacle_moved()),
@@ -177,6 +188,7 @@ impl WebApp {
             web_sys::console::error_2(&"rebuilding the joint sliders failed:".into(), &e);
         }
         self.policies.wanted = None;
+        self.policies.dropped = None;
         if self.policies.manifest.is_some() {
             self.policies.status = policies::Status::NoneForScene;
         }
@@ -207,6 +219,9 @@ async fn start_inner() -> Result<WebHandle, String> {
     let now = || performance.as_ref().map_or(0.0, |p| p.now());
     let started = now();
     let (scene, mut notes) = Scene::parse(|name| dom.query(name));
+    notes.extend(crate::share::unknown_params(
+        dom.query_names().iter().map(String::as_str),
+    ));
     let mut playground =
         Playground::with_env(&scene.robot, scene.env).map_err(|e| e.to_string())?;
     playground.set_seed(scene.seed);
@@ -229,15 +244,24 @@ async fn start_inner() -> Result<WebHandle, String> {
     dom.fill_robots(&names).map_err(js_error)?;
     dom.build_sliders(&playground).map_err(js_error)?;
 
+    let any = wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL;
     let backends = match dom.query("backend").as_deref() {
         Some("webgl2") => wgpu::Backends::GL,
         Some("webgpu") => wgpu::Backends::BROWSER_WEBGPU,
-        _ => wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL,
+        None | Some("") => any,
+        Some(other) => {
+            let shown: String = other.chars().take(crate::share::MAX_PARAM_CHARS).collect();
+            notes.push(format!(
+                "unknown backend `{shown}` (use webgl2 or webgpu); using WebGPU where there is an adapter, else WebGL2"
+            ));
+            any
+        }
     };
     let (_, device_size) = dom.canvas_size();
     dom.canvas.set_width(device_size.0);
     dom.canvas.set_height(device_size.1);
-    let gpu = Gpu::new(&dom.canvas, backends).await?;
+    let generation = recover::next_generation();
+    let gpu = Gpu::new(&dom.canvas, backends, generation).await?;
     web_sys::console::info_1(&JsValue::from_str(&format!(
         "reachlab playground: start at {started:.0} ms; robot loaded in {:.1} ms, GPU ready in {:.1} ms",
         robot_loaded - started,
@@ -260,6 +284,7 @@ async fn start_inner() -> Result<WebHandle, String> {
     };
     app.sync();
     let shared = Shared::new(app);
+    recover::register(&shared, backends, generation);
     events::wire(&shared).map_err(js_error)?;
     if !notes.is_empty() {
         show_message(Level::Warning, &notes.join("\n"));

@@ -15,7 +15,7 @@ use web_sys::Response;
 use super::frame::Shared;
 use super::js_error;
 use super::messages::{Level, show_message};
-use crate::catalog::{Manifest, PolicyEntry};
+use crate::catalog::{MAX_POLICY_FILE_BYTES, Manifest, PolicyEntry};
 use crate::{Mode, Planner};
 
 /// Where the manifest is, relative to the page.
@@ -58,6 +58,9 @@ pub(super) struct Policies {
     pub(super) status: Status,
     /// The policy the user chose for the scene (`None`: the default).
     pub(super) wanted: Option<String>,
+    /// The id of a policy dropped onto the page for the scene shown (`web::dropped`): it stays
+    /// the scene's until another is chosen or the scene changes.
+    pub(super) dropped: Option<String>,
 }
 
 impl Policies {
@@ -67,6 +70,7 @@ impl Policies {
             loaded: HashMap::new(),
             status: Status::Starting,
             wanted: None,
+            dropped: None,
         }
     }
 
@@ -84,7 +88,13 @@ impl Policies {
     }
 }
 
-/// `fetch(url)` → the response, failing on HTTP errors.
+/// The message for a file at `url` of `bytes` bytes, over [`MAX_POLICY_FILE_BYTES`].
+fn too_large(url: &str, bytes: u64) -> String {
+    format!("{url}: {bytes} bytes, more than the {MAX_POLICY_FILE_BYTES} a policy file may have")
+}
+
+/// `fetch(url)` → the response, failing on HTTP errors and on a `Content-Length` over
+/// [`MAX_POLICY_FILE_BYTES`] (before the body is read).
 async fn fetch(url: &str) -> Result<Response, String> {
     let window = web_sys::window().ok_or("no window")?;
     let response: Response = JsFuture::from(window.fetch_with_str(url))
@@ -95,32 +105,56 @@ async fn fetch(url: &str) -> Result<Response, String> {
     if !response.ok() {
         return Err(format!("{url}: HTTP {}", response.status()));
     }
+    let length = response
+        .headers()
+        .get("content-length")
+        .ok()
+        .flatten()
+        .and_then(|v| v.trim().parse::<u64>().ok());
+    if let Some(bytes) = length.filter(|&b| b > MAX_POLICY_FILE_BYTES) {
+        return Err(too_large(url, bytes));
+    }
     Ok(response)
 }
 
-/// The text at `url`.
+/// The text at `url` (at most [`MAX_POLICY_FILE_BYTES`]).
 pub(super) async fn fetch_text(url: &str) -> Result<String, String> {
     let response = fetch(url).await?;
     let text = JsFuture::from(response.text().map_err(js_error)?)
         .await
-        .map_err(|e| format!("{url}: {}", js_error(e)))?;
-    text.as_string().ok_or_else(|| format!("{url}: not text"))
+        .map_err(|e| format!("{url}: {}", js_error(e)))?
+        .as_string()
+        .ok_or_else(|| format!("{url}: not text"))?;
+    match text.len() as u64 {
+        bytes if bytes > MAX_POLICY_FILE_BYTES => Err(too_large(url, bytes)),
+        _ => Ok(text),
+    }
 }
 
-/// The bytes at `url`.
+/// The bytes at `url` (at most [`MAX_POLICY_FILE_BYTES`]).
 async fn fetch_bytes(url: &str) -> Result<Vec<u8>, String> {
     let response = fetch(url).await?;
     let buffer = JsFuture::from(response.array_buffer().map_err(js_error)?)
         .await
         .map_err(|e| format!("{url}: {}", js_error(e)))?;
-    Ok(Uint8Array::new(&buffer).to_vec())
+    let bytes = Uint8Array::new(&buffer);
+    match u64::from(bytes.length()) {
+        n if n > MAX_POLICY_FILE_BYTES => Err(too_large(url, n)),
+        _ => Ok(bytes.to_vec()),
+    }
 }
 
-/// Fetches and loads `entry`'s policy.
+/// Fetches and loads `entry`'s policy; an error names the file at fault.
 async fn fetch_policy(entry: &PolicyEntry) -> Result<Planner, String> {
-    let json = fetch_text(&entry.json_url()).await?;
-    let weights = fetch_bytes(&entry.weights_url()).await?;
-    Planner::from_bytes(&entry.id, &json, &weights, &Device::flex()).map_err(|e| e.to_string())
+    let (json_url, weights_url) = (entry.json_url(), entry.weights_url());
+    let json = fetch_text(&json_url).await?;
+    let weights = fetch_bytes(&weights_url).await?;
+    Planner::from_bytes(&entry.id, &json, &weights, &Device::flex()).map_err(|e| {
+        match e.policy_file(&json_url, &weights_url) {
+            Some(file) => format!("{file}: {e}"),
+            None => e.to_string(),
+        }
+    })
 }
 
 /// Reads the manifest (once, at start).
@@ -158,6 +192,13 @@ pub(super) async fn ensure(shared: &Rc<Shared>) -> Result<Option<String>, String
             };
         };
         let wanted = app.policies.wanted.clone();
+        if let Some(dropped) = app.policies.dropped.clone()
+            && wanted.is_none()
+            && current_policy(&app) == Some(dropped.as_str())
+        {
+            app.policies.status = Status::Ready(dropped.clone());
+            return Ok(Some(dropped));
+        }
         let entry = match manifest.choose(&robot, env, wanted.as_deref()) {
             Ok(entry) => entry.cloned(),
             Err(e) => {
@@ -203,24 +244,30 @@ pub(super) async fn ensure(shared: &Rc<Shared>) -> Result<Option<String>, String
             {
                 return Ok(None);
             }
-            install(&mut app, &entry.id, planner).map(Some)
+            // A policy file that loads but was trained for another robot or environment than
+            // its folder says is refused here, like any other broken policy.
+            match install(&mut app, &entry.id, planner) {
+                Ok(id) => Ok(Some(id)),
+                Err(e) => Err(failed(&mut app, &entry.id, &e)),
+            }
         }
-        Err(e) => {
-            let text = format!(
-                "The policy {} could not be loaded: {e}. The page stays in IK mode.",
-                entry.id
-            );
-            show_message(Level::Error, &text);
-            app.policies.status = Status::Failed(entry.id.clone(), text.clone());
-            app.playground.clear_policy();
-            app.playground.set_mode(Mode::Ik).ok();
-            Err(text)
-        }
+        Err(e) => Err(failed(&mut app, &entry.id, &e)),
     };
     app.sync();
     drop(app);
     shared.request_redraw();
     outcome
+}
+
+/// `id` could not be loaded (`e` says why): says so on the page, and the page goes on in IK
+/// mode. Returns the message.
+fn failed(app: &mut super::WebApp, id: &str, e: &str) -> String {
+    let text = format!("The policy {id} could not be loaded: {e}. The page stays in IK mode.");
+    show_message(Level::Error, &text);
+    app.policies.status = Status::Failed(id.to_owned(), text.clone());
+    app.playground.clear_policy();
+    app.playground.set_mode(Mode::Ik).ok();
+    text
 }
 
 /// The id of the policy the playground has.

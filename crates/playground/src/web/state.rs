@@ -57,7 +57,9 @@ export interface State {
   /** The camera's viewing direction (world). */
   cameraForward: Vec3;
   policyBlindToObstacle: boolean; canvasSize: [number, number]; status: string;
-  stopped: boolean; mode: "policy" | "ik"; policyActive: boolean; policy: string | null;
+  stopped: boolean;
+  /** GPU devices or contexts lost so far (each replaced, up to the page's cap). */
+  gpuLosses: number; mode: "policy" | "ik"; policyActive: boolean; policy: string | null;
   policyStatus: "starting" | "none" | "loading" | "ready" | "error";
   policyMessage: string; policies: string[];
   plan: { steps: number; outcome: Outcome; reward: number; summary: string } | null;
@@ -294,6 +296,7 @@ impl WebApp {
             ),
             ("status", p.status_line(self.gpu.backend.label()).into()),
             ("stopped", stopped().into()),
+            ("gpuLosses", super::recover::losses().into()),
             ("mode", p.mode().as_str().into()),
             ("policyActive", p.policy_active().into()),
             (

@@ -1,0 +1,134 @@
+//! Policies dropped onto the page: a `policy.json` and its weights, as `train export` writes
+//! them, dropped anywhere on the page (the canvas included) play for the robot and
+//! environment shown. The files are checked by name and size before they are read
+//! ([`crate::dropped::pick`]: at most [`MAX_DROPPED_FILES`](crate::dropped::MAX_DROPPED_FILES)
+//! files of at most [`MAX_POLICY_FILE_BYTES`] bytes), loaded as shipped policies are, and
+//! refused with a message naming the file when they do not load or were trained for another
+//! robot or environment; the page then goes on as it was.
+
+use std::rc::Rc;
+
+use burn::tensor::Device;
+use js_sys::Uint8Array;
+use wasm_bindgen::prelude::JsValue;
+use wasm_bindgen_futures::JsFuture;
+use web_sys::{DragEvent, File, Window};
+
+use super::events::listen;
+use super::frame::Shared;
+use super::js_error;
+use super::messages::{Level, hide_message, show_message, stopped};
+use super::policies::Status;
+use crate::catalog::MAX_POLICY_FILE_BYTES;
+use crate::dropped::{DropError, DroppedFile, MAX_DROPPED_FILES, dropped_id, pick};
+use crate::{Mode, Planner};
+
+/// Listens for files dragged over and dropped onto the page (a drop never opens the file in
+/// the tab instead).
+pub(super) fn wire(shared: &Rc<Shared>, window: &Window) -> Result<(), JsValue> {
+    listen(window, "dragover", false, |e: DragEvent| {
+        e.prevent_default();
+        if let Some(transfer) = e.data_transfer() {
+            transfer.set_drop_effect("copy");
+        }
+    })?;
+    let weak = Rc::downgrade(shared);
+    listen(window, "drop", false, move |e: DragEvent| {
+        e.prevent_default();
+        let Some(shared) = weak.upgrade().filter(|_| !stopped()) else {
+            return;
+        };
+        let files = e.data_transfer().and_then(|t| t.files());
+        let count = files.as_ref().map_or(0, |f| f.length() as usize);
+        let files: Vec<File> = match files {
+            Some(list) if count <= MAX_DROPPED_FILES => {
+                (0..list.length()).filter_map(|i| list.item(i)).collect()
+            }
+            _ => Vec::new(),
+        };
+        wasm_bindgen_futures::spawn_local(async move {
+            let result = match count {
+                n if n > MAX_DROPPED_FILES => Err(DropError::Count { count: n }.to_string()),
+                _ => load(&shared, &files).await,
+            };
+            if let Err(e) = result {
+                show_message(
+                    Level::Warning,
+                    &format!("The dropped files were refused: {e}. The page goes on as it was."),
+                );
+            }
+        });
+    })
+}
+
+/// The text of `file`.
+async fn read_text(file: &File) -> Result<String, String> {
+    JsFuture::from(file.text())
+        .await
+        .map_err(|e| format!("`{}` could not be read: {}", file.name(), js_error(e)))?
+        .as_string()
+        .ok_or_else(|| format!("`{}` is not text", file.name()))
+}
+
+/// The bytes of `file`.
+async fn read_bytes(file: &File) -> Result<Vec<u8>, String> {
+    let buffer = JsFuture::from(file.array_buffer())
+        .await
+        .map_err(|e| format!("`{}` could not be read: {}", file.name(), js_error(e)))?;
+    Ok(Uint8Array::new(&buffer).to_vec())
+}
+
+/// Checks, reads and loads the dropped files, and plays the policy for the scene shown.
+async fn load(shared: &Rc<Shared>, files: &[File]) -> Result<(), String> {
+    let described: Vec<DroppedFile> = files
+        .iter()
+        .map(|f| DroppedFile {
+            name: f.name(),
+            // File sizes are whole numbers below 2^53; `as` saturates anything else.
+            bytes: f.size() as u64,
+        })
+        .collect();
+    let (j, w) = pick(&described).map_err(|e| e.to_string())?;
+    let (json_name, weights_name) = (&described[j].name, &described[w].name);
+    let json = read_text(&files[j]).await?;
+    let weights = read_bytes(&files[w]).await?;
+    // A file may have grown since it was described.
+    for (name, bytes) in [(json_name, json.len()), (weights_name, weights.len())] {
+        if bytes as u64 > MAX_POLICY_FILE_BYTES {
+            return Err(DropError::TooLarge {
+                name: name.clone(),
+                bytes: bytes as u64,
+                max: MAX_POLICY_FILE_BYTES,
+            }
+            .to_string());
+        }
+    }
+    let id = dropped_id(json_name, weights_name);
+    let planner =
+        Planner::from_bytes(&id, &json, &weights, &Device::flex()).map_err(|e| {
+            match e.policy_file(json_name, weights_name) {
+                Some(file) => format!("`{file}`: {e}"),
+                None => e.to_string(),
+            }
+        })?;
+    {
+        let mut app = shared.app.borrow_mut();
+        app.playground
+            .set_policy(planner)
+            .map_err(|e| e.to_string())?;
+        if app.playground.mode() != Mode::Policy {
+            app.playground
+                .set_mode(Mode::Policy)
+                .map_err(|e| e.to_string())?;
+        }
+        app.policies.wanted = None;
+        app.policies.dropped = Some(id.clone());
+        app.policies.status = Status::Ready(id);
+        app.sync();
+    }
+    // A policy of the manifest still loading for the scene is not installed when it arrives
+    // (`policies::ensure` installs only what is still the scene's `Loading` status).
+    hide_message();
+    shared.request_redraw();
+    Ok(())
+}
