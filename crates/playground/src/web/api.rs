@@ -199,6 +199,11 @@ impl WebHandle {
         if stopped() {
             return Err(JsError::new("the playground has stopped; reload the page"));
         }
+        if super::recover::suspended() {
+            return Err(JsError::new(
+                "the page is still recovering from a GPU loss; try again once it draws",
+            ));
+        }
         if fall_back == Some(true) {
             super::recover::fall_back_next_time();
         }

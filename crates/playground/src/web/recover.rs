@@ -98,22 +98,31 @@ pub(super) fn lost(generation: u64, what: &str) {
         return;
     }
     let decision = RECOVERY.with_borrow_mut(|r| {
+        let Some(shared) = r.shared.upgrade() else {
+            // Not registered yet: the page is still starting.
+            return Some((None, 0));
+        };
         if generation != r.current || r.recovering {
             return None;
         }
         r.losses += 1;
         r.recovering = true;
-        Some((r.shared.upgrade(), r.losses))
+        Some((Some(shared), r.losses))
     });
     let Some((shared, losses)) = decision else {
         return;
     };
-    let Some(shared) = shared.filter(|_| losses <= MAX_GPU_LOSSES) else {
+    let Some(shared) = shared else {
+        // Lost while the page was starting: nothing to recover yet.
+        stop(&format!("{what}. Reload the page."));
+        return;
+    };
+    if losses > MAX_GPU_LOSSES {
         stop(&format!(
             "{what}. The GPU was lost {losses} times (the page recovers from {MAX_GPU_LOSSES}); reload the page."
         ));
         return;
-    };
+    }
     show_message(
         Level::Warning,
         &format!("{what}; getting a new GPU device (the episode goes on)…"),
@@ -124,8 +133,8 @@ pub(super) fn lost(generation: u64, what: &str) {
     });
 }
 
-/// Replaces the page's canvas by a fresh copy of it (same id, attributes and place) and wires
-/// the copy's events; returns it.
+/// Replaces the page's canvas by a fresh copy of it (same id, attributes and place; its events
+/// are wired once a GPU draws into it); returns it.
 fn fresh_canvas(shared: &Rc<Shared>) -> Result<HtmlCanvasElement, String> {
     let old = shared.app.borrow().dom.canvas.clone();
     let fresh: HtmlCanvasElement = old
