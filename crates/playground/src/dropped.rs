@@ -142,7 +142,7 @@ mod tests {
         let at_cap = file("actor.bpk", MAX_POLICY_FILE_BYTES);
         assert_eq!(pick(&[json.clone(), at_cap]), Ok((0, 1)));
         assert_eq!(
-            pick(&[json.clone()]).unwrap_err().to_string(),
+            pick(std::slice::from_ref(&json)).unwrap_err().to_string(),
             "drop a policy's two files together, its policy.json and its weights (as `train export` writes them); got 1 file"
         );
         assert!(matches!(pick(&[]), Err(DropError::Count { count: 0 })));
