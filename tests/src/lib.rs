@@ -76,6 +76,10 @@ pub const BAD_ROBOTS: &[(&str, &str)] = &[
         include_str!("../bad_robots/spec_unknown_key.toml"),
     ),
     (
+        "spec_negative_penalty.toml",
+        include_str!("../bad_robots/spec_negative_penalty.toml"),
+    ),
+    (
         "two_roots.urdf",
         include_str!("../bad_robots/two_roots.urdf"),
     ),

@@ -223,13 +223,21 @@ pub fn soak(
                 }
                 check_state(&env, &mut report, "step");
                 let obs = &step.obs;
-                // The reward is the pure function's, with and without the observation.
-                let r = env.compute_reward(&obs.achieved_goal, &obs.desired_goal, None);
-                let ro = env.compute_reward_observed(
-                    &obs.observation,
-                    &obs.achieved_goal,
-                    &obs.desired_goal,
-                );
+                // The reward is the pure function's given the step's info, and the goal's part
+                // (from the observation alone) less the failure penalty of a failed step (E3;
+                // none in E1 and E2, where the two agree bit for bit).
+                let r = env.compute_reward(&obs.achieved_goal, &obs.desired_goal, Some(&step.info));
+                let penalty = match step.info.cause {
+                    Some(c) if c != env::Cause::TimeLimit => env.spec().failure_penalty as f32,
+                    _ => 0.0,
+                };
+                let ro = env
+                    .compute_reward_observed(
+                        &obs.observation,
+                        &obs.achieved_goal,
+                        &obs.desired_goal,
+                    )
+                    .map(|r| r - penalty);
                 if r.as_ref().map(|r| r.to_bits()) != Ok(step.reward.to_bits())
                     || ro.as_ref().map(|r| r.to_bits()) != Ok(step.reward.to_bits())
                 {

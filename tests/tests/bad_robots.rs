@@ -284,3 +284,12 @@ fn an_environment_table_with_a_bad_name_or_shape_is_refused() {
         "{e:?}"
     );
 }
+
+#[wasm_bindgen_test(unsupported = test)]
+fn spec_negative_penalty() {
+    let e = spec_error(corpus!("spec_negative_penalty.toml"));
+    assert!(
+        matches!(&e, SpecError::InvalidValue { field, .. } if field == "e1.failure_penalty"),
+        "{e:?}"
+    );
+}

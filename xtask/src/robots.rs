@@ -565,7 +565,12 @@ fn e3_section(s: &mut String, e2: &Value, joint_names: &[String]) -> Result<()> 
         s,
         "\n[e3]\n# E3 (beyond the paper): reach a random target past an obstacle placed at random every\n\
          # episode and observed by the policy; E2's home, boxes and thresholds.\n\
-         max_episode_steps = {}\ndistance_threshold = {}",
+         max_episode_steps = {}\ndistance_threshold = {}\n\
+         # A failed step (a collision, an IK failure, a command outside the search box) costs this\n\
+         # much reward on top of E2's. The paper's E1 and E2 charge nothing: their failures are\n\
+         # truncations, bootstrapped through, so a policy is never taught to avoid the obstacle\n\
+         # (trained that way, an E3 policy does no better than IK straight to the target).\n\
+         failure_penalty = 1.0",
         e2["max_episode_steps"],
         tnum(f(&e2["distance_threshold"])?)
     );

@@ -374,7 +374,8 @@ impl ReachEnv {
         };
         let p = self.arm.achieved();
         let end = self.task.end_step(p, failure);
-        let reward = self.task.reward(&p, &self.task.target())?;
+        // The paper's reward; E3 also charges a failed step (E1 and E2 charge nothing).
+        let reward = self.task.reward(&p, &self.task.target())? - self.task.penalty(end.cause);
         Ok(Step {
             obs: self.observation(),
             reward,
@@ -413,13 +414,16 @@ impl GoalEnv for ReachEnv {
         Ok(ReachEnv::step(self, action)?)
     }
 
+    /// The step's reward for other goals; with the step's `info`, a failed step keeps its
+    /// failure penalty (E3).
     fn compute_reward(
         &self,
         achieved: &[f32],
         desired: &[f32],
-        _info: Option<&ReachInfo>,
+        info: Option<&ReachInfo>,
     ) -> Result<f32, GymError> {
-        Ok(self.reward(achieved, desired)?)
+        let penalty = self.task.penalty(info.and_then(|i| i.cause));
+        Ok(self.reward(achieved, desired)? - penalty)
     }
 
     fn compute_reward_observed(

@@ -138,6 +138,8 @@ pub struct ReachTask {
     threshold: f32,
     max_steps: u32,
     factor: f32,
+    /// Subtracted from a failed step's reward (0 in the paper's environments).
+    failure_penalty: f32,
     obstacle_rule: Option<ObstacleRule>,
     /// The target generator: xoshiro256++ (portable, reproducible on every target).
     rng: Xoshiro256PlusPlus,
@@ -166,6 +168,7 @@ impl ReachTask {
             threshold: spec.distance_threshold as f32,
             max_steps,
             factor,
+            failure_penalty: spec.failure_penalty as f32,
             obstacle,
             obstacle_rule,
             rng: Xoshiro256PlusPlus::seed_from_u64(0),
@@ -306,6 +309,17 @@ impl ReachTask {
     /// [`EnvError::GoalLength`].
     pub fn reward(&self, achieved: &[f32], desired: &[f32]) -> Result<f32, EnvError> {
         reach_reward(achieved, desired, self.obstacle.as_ref(), self.threshold)
+    }
+
+    /// What a step that ended with `cause` loses beside [`reward`](Self::reward): the
+    /// environment's failure penalty for a failure (a collision, an IK failure, a command
+    /// outside the search box), nothing for success or the step limit. It does not depend on
+    /// the goal, so hindsight relabelling keeps it.
+    pub fn penalty(&self, cause: Option<Cause>) -> f32 {
+        match cause {
+            Some(c) if c != Cause::TimeLimit => self.failure_penalty,
+            _ => 0.0,
+        }
     }
 
     /// The observation for a tool at `p` moving at `v`: `observation = [p, v]` (then the

@@ -168,6 +168,50 @@ fn swept_checks_catch_a_move_through_the_obstacle() {
     assert_eq!(verdict.swept_collision, Some(Cause::ObstacleCollision));
     assert!(!verdict.accepted && step.truncated);
     assert_eq!(step.info.cause, Some(Cause::ObstacleCollision));
+    // The failed step pays E3's failure penalty beside E2's reward; compute_reward keeps it
+    // with the step's info.
+    let penalty = env.spec().failure_penalty as f32;
+    assert!(penalty > 0.0, "E3 charges failures");
+    let (a, d) = (&step.obs.achieved_goal, &step.obs.desired_goal);
+    assert_eq!(step.reward, env.reward(a, d).unwrap() - penalty);
+    assert_eq!(
+        env.compute_reward(a, d, Some(&step.info)).unwrap(),
+        step.reward
+    );
+}
+
+#[wasm_bindgen_test(unsupported = test)]
+fn only_e3_charges_a_failed_step() {
+    for robot in robots::BUILTIN {
+        let package = robots::builtin(robot).unwrap();
+        for (id, charged) in [(EnvId::E1, false), (EnvId::E2, false), (EnvId::E3, true)] {
+            let penalty = package.spec.env(id).unwrap().failure_penalty;
+            assert_eq!(penalty > 0.0, charged, "{robot} {id}");
+        }
+    }
+    // A command outside the search box fails: E1 pays nothing for it, E3 its penalty.
+    for (id, charged) in [(EnvId::E1, false), (EnvId::E3, true)] {
+        let mut env = ReachEnv::builtin("ur3", ReachConfig::paper(id)).unwrap();
+        env.reset(Some(5)).unwrap();
+        if id == EnvId::E3 {
+            // Out of the way: a small sphere in the search box's top corner.
+            let top = env.spec().search_box.max;
+            env.set_obstacle(top.to_array(), Some(0.004)).unwrap();
+        }
+        let mut step = env.step(&[0.0, 0.0, -1.0]).unwrap();
+        while step.info.cause != Some(Cause::OutOfSearchBox) {
+            assert!(!step.done(), "{id}: {:?}", step.info);
+            step = env.step(&[0.0, 0.0, -1.0]).unwrap();
+        }
+        let (a, d) = (&step.obs.achieved_goal, &step.obs.desired_goal);
+        let goal_part = env.reward(a, d).unwrap();
+        let expected = if charged {
+            goal_part - env.spec().failure_penalty as f32
+        } else {
+            goal_part
+        };
+        assert_eq!(step.reward.to_bits(), expected.to_bits(), "{id}");
+    }
 }
 
 #[wasm_bindgen_test(unsupported = test)]

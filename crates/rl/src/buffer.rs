@@ -338,14 +338,24 @@ impl ReplayBuffer {
             };
             let goal_slot = (start + pick) % self.capacity;
             let goal = &self.next_obs[goal_slot * o..goal_slot * o + g];
-            // HER relabels the desired goal of BOTH the observation and the next observation.
             let base = row * o;
+            // What the stored reward holds beside the goal's part (a failure penalty, which
+            // SB3 would recompute from `info`): the stored reward minus the reward recomputed
+            // for the stored goal. Exactly 0 where the reward is all goal (E1, E2).
+            let stored_goal = &self.next_obs[s * o + g..s * o + 2 * g];
+            let next_achieved = &self.next_obs[s * o..s * o + g];
+            let next_observation = &self.next_obs[s * o + 2 * g..(s + 1) * o];
+            let residual = self.rewards[s] - reward(next_observation, next_achieved, stored_goal)?;
+            // HER relabels the desired goal of BOTH the observation and the next observation.
             batch.obs[base + g..base + 2 * g].copy_from_slice(goal);
             batch.next_obs[base + g..base + 2 * g].copy_from_slice(goal);
             // The goals change; the rest of the observation (an observed obstacle) does not.
-            let next_achieved = &batch.next_obs[base..base + g];
-            let next_observation = &batch.next_obs[base + 2 * g..base + o];
-            batch.rewards[row] = reward(next_observation, next_achieved, goal)?;
+            let relabelled = reward(next_observation, next_achieved, goal)?;
+            batch.rewards[row] = if residual == 0.0 {
+                relabelled
+            } else {
+                relabelled + residual
+            };
         }
         Ok(true)
     }
@@ -448,7 +458,8 @@ mod tests {
                     .add(Transition {
                         obs: &obs,
                         action: &[0.0],
-                        reward: -1.0,
+                        // The reward of the tests' goal task, −|achieved − desired|.
+                        reward: -(next[0] - next[1]).abs(),
                         next_obs: &next,
                         terminated: false,
                         truncated: t + 1 == length,
@@ -574,7 +585,7 @@ mod tests {
                 b.add(Transition {
                     obs: &obs,
                     action: &[0.0],
-                    reward: -1.0,
+                    reward: e as f32,
                     next_obs: &next,
                     terminated: false,
                     truncated: t == 5,
@@ -595,6 +606,45 @@ mod tests {
         for row in 0..80 {
             assert_eq!(batch.rewards[row], batch.next_obs[4 * row + 2]);
         }
+    }
+
+    /// A stored reward that holds more than the goal's part (E3's failure penalty) keeps that
+    /// part when HER relabels the goal: the relabelled reward is the new goal's plus what the
+    /// stored reward held beside the stored goal's.
+    #[wasm_bindgen_test(unsupported = test)]
+    fn relabelling_keeps_the_part_of_the_reward_that_is_not_the_goals() {
+        let mut b = ReplayBuffer::with_her(1000, 2, 1, 1, her(GoalSelection::Future));
+        let goal_reward = |a: &[f32], d: &[f32]| -((a[0] - d[0]).abs());
+        for t in 0..6 {
+            let achieved = t as f32;
+            let (obs, next) = ([achieved, -1.0], [achieved + 1.0, -1.0]);
+            // Step 3 failed: it also paid a penalty of 10.
+            let penalty = if t == 3 { 10.0 } else { 0.0 };
+            b.add(Transition {
+                obs: &obs,
+                action: &[0.0],
+                reward: goal_reward(&next[..1], &next[1..]) - penalty,
+                next_obs: &next,
+                terminated: false,
+                truncated: t == 5,
+            })
+            .unwrap();
+        }
+        let mut batch = Batch::default();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(4);
+        assert!(b.sample(400, &mut rng, &goal_reward, &mut batch));
+        let mut penalised = 0;
+        for row in 0..320 {
+            let (next_achieved, goal) = (batch.next_obs[2 * row], batch.next_obs[2 * row + 1]);
+            let expected = goal_reward(&[next_achieved], &[goal]);
+            if next_achieved == 4.0 {
+                penalised += 1;
+                assert_eq!(batch.rewards[row], expected - 10.0, "the failed step");
+            } else {
+                assert_eq!(batch.rewards[row], expected, "row {row}");
+            }
+        }
+        assert!(penalised > 0);
     }
 
     #[wasm_bindgen_test(unsupported = test)]
@@ -625,7 +675,7 @@ mod tests {
                 assert_eq!(batch.rewards[row], reward(&[next_achieved], &[desired]));
             } else {
                 assert_eq!(desired, -1.0);
-                assert_eq!(batch.rewards[row], -1.0);
+                assert_eq!(batch.rewards[row], reward(&[next_achieved], &[-1.0]));
             }
         }
     }

@@ -243,6 +243,11 @@ pub struct EnvSpec {
     pub distance_threshold: f64,
     /// Episode length limit.
     pub max_episode_steps: u32,
+    /// Subtracted from the reward of a step that fails (a collision, an IK failure, a command
+    /// outside the search box): 0 in the paper's E1 and E2, whose failures cost nothing (they
+    /// are truncations, bootstrapped through, so a policy is never taught to avoid them); E3
+    /// sets it so that its policies learn to keep clear of the obstacle they see.
+    pub failure_penalty: f64,
 }
 
 /// Where an episode's random obstacle comes from (E3): a sphere whose centre is uniform in
@@ -406,6 +411,8 @@ struct RawEnv {
     obstacle: Option<RawObstacle>,
     #[serde(default)]
     random_obstacle: Option<RawRandomObstacle>,
+    #[serde(default)]
+    failure_penalty: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -544,6 +551,13 @@ fn env_spec(id: EnvId, raw: &RawEnv, robot: &Robot) -> Result<EnvSpec, SpecError
             reason: "must be at least 1",
         });
     }
+    finite(|| format!("{id}.failure_penalty"), &[raw.failure_penalty])?;
+    if raw.failure_penalty < 0.0 {
+        return Err(SpecError::InvalidValue {
+            field: format!("{id}.failure_penalty"),
+            reason: "must not be negative (it is subtracted from the reward)",
+        });
+    }
     let obstacle = match &raw.obstacle {
         None => None,
         Some(o) => {
@@ -603,5 +617,6 @@ fn env_spec(id: EnvId, raw: &RawEnv, robot: &Robot) -> Result<EnvSpec, SpecError
         random_obstacle,
         distance_threshold: raw.distance_threshold,
         max_episode_steps: raw.max_episode_steps,
+        failure_penalty: raw.failure_penalty,
     })
 }
