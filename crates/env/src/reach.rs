@@ -296,22 +296,38 @@ impl ReachEnv {
     /// Only on a defect of the robot model.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<(GoalObs, ReachInfo), EnvError> {
         self.arm.go_to(&self.spec.home)?;
-        // A random obstacle keeps clear of the tool and the whole robot at home.
+        // A random obstacle keeps clear of the tool and the whole robot at home, and of the
+        // robot at its goal pose (inverse kinematics from home to the target at the home
+        // orientation): an obstacle on the arm that reaches the target would make the episode
+        // unsolvable (a quarter to a third of the UR3's and ABB's draws did).
         let (arm, home) = (&mut self.arm, &self.spec.home);
         let tool = f64x3(arm.achieved());
         let margin = 2.0 * self.spec.distance_threshold;
         let mut failure = None;
-        let mut clear = |o: &Obstacle| {
+        let mut goal_pose: Option<Option<Vec<f64>>> = None;
+        let mut clear = |o: &Obstacle, target: [f32; 3]| {
             if !crate::task::sphere_clear_of(o, tool, margin) {
                 return false;
             }
-            match arm.overlaps(home, &o.aabb()) {
-                Ok(overlaps) => !overlaps,
-                Err(e) => {
-                    failure.get_or_insert(e);
-                    true
+            let goal = goal_pose.get_or_insert_with(|| {
+                arm.evaluate_command(home, target, &[])
+                    .ok()
+                    .filter(|(_, verdict)| verdict.converged)
+                    .map(|(q, _)| q)
+            });
+            let b = o.aabb();
+            let poses = std::iter::once(home.as_slice()).chain(goal.as_deref());
+            for q in poses {
+                match arm.overlaps(q, &b) {
+                    Ok(false) => {}
+                    Ok(true) => return false,
+                    Err(e) => {
+                        failure.get_or_insert(e);
+                        return true;
+                    }
                 }
             }
+            true
         };
         self.task.reset(seed, &mut clear)?;
         if let Some(e) = failure {

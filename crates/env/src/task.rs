@@ -224,7 +224,7 @@ impl ReachTask {
     pub fn reset(
         &mut self,
         seed: Option<u64>,
-        clear: &mut dyn FnMut(&Obstacle) -> bool,
+        clear: &mut dyn FnMut(&Obstacle, [f32; 3]) -> bool,
     ) -> Result<(), EnvError> {
         if let Some(seed) = seed {
             self.rng = Xoshiro256PlusPlus::seed_from_u64(seed);
@@ -239,10 +239,10 @@ impl ReachTask {
             (lo + (hi - lo) * self.rng.random::<f64>()) as f32
         });
         if let Some(rule) = &self.obstacle_rule {
-            let target = f64x3(self.target);
+            let (target32, target) = (self.target, f64x3(self.target));
             let margin = 2.0 * f64::from(self.threshold);
             self.obstacle = Some(rule.draw(&mut self.rng, &mut |o| {
-                sphere_clear_of(o, target, margin) && clear(o)
+                sphere_clear_of(o, target, margin) && clear(o, target32)
             })?);
         }
         Ok(())

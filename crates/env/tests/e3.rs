@@ -14,7 +14,7 @@ fn e3(robot: &str) -> ReachEnv {
 }
 
 #[wasm_bindgen_test(unsupported = test)]
-fn every_draw_lies_in_its_region_clear_of_the_target_and_the_robot_at_home() {
+fn every_draw_lies_in_its_region_clear_of_the_target_and_the_robot_at_home_and_at_the_goal() {
     for id in robots::BUILTIN {
         let mut env = e3(id);
         let rule = env
@@ -43,6 +43,13 @@ fn every_draw_lies_in_its_region_clear_of_the_target_and_the_robot_at_home() {
             assert!(
                 !arm.overlaps(&home, &o.aabb()).unwrap(),
                 "{id}: on the robot"
+            );
+            // Nor on the robot reaching the target: the episode can be solved.
+            let (goal, verdict) = env.evaluate_command(&home, env.desired()).unwrap();
+            assert!(verdict.converged, "{id} seed {seed}");
+            assert!(
+                !arm.overlaps(&goal, &o.aabb()).unwrap(),
+                "{id} seed {seed}: on the robot at its goal pose"
             );
             centres.push(o.centre);
         }
