@@ -6,7 +6,7 @@ use kinematics::trajectory::Profile;
 use robots::{EnvId, RobotPackage};
 use serde::{Deserialize, Serialize};
 
-use crate::{EnvError, ReachConfig, ReachEnv};
+use crate::{EnvError, MAX_EPISODE_STEPS, ReachConfig, ReachEnv};
 
 /// The environment's settings beyond robot and environment id, as they are written down (run
 /// settings, `policy.json`). Every field has the paper's value by default.
@@ -59,10 +59,13 @@ impl EnvOptions {
                 reason: "must be finite and positive",
             });
         }
-        if self.max_episode_steps == Some(0) {
+        if self
+            .max_episode_steps
+            .is_some_and(|n| n == 0 || n > MAX_EPISODE_STEPS)
+        {
             return Err(EnvError::InvalidConfig {
                 field: "max_episode_steps",
-                reason: "must be at least 1",
+                reason: "must be 1 to 10000 (MAX_EPISODE_STEPS)",
             });
         }
         let mut config = ReachConfig::paper(env);
@@ -212,6 +215,19 @@ mod tests {
         zero.options.action_step_factor = 0.04;
         zero.options.max_episode_steps = Some(0);
         assert!(matches!(zero.build(), Err(EnvError::InvalidConfig { .. })));
+        // Past the cap: a description asking for episodes of billions of steps.
+        for n in [MAX_EPISODE_STEPS + 1, u32::MAX] {
+            zero.options.max_episode_steps = Some(n);
+            assert!(matches!(
+                zero.build(),
+                Err(EnvError::InvalidConfig {
+                    field: "max_episode_steps",
+                    ..
+                })
+            ));
+        }
+        zero.options.max_episode_steps = Some(MAX_EPISODE_STEPS);
+        assert!(zero.build().is_ok());
         let other = robots::builtin("abb_irb_120").unwrap();
         assert!(matches!(
             EnvDescriptor::paper("ur3", EnvId::E1).build_with(other),

@@ -61,4 +61,6 @@ pub use descriptor::{EnvDescriptor, EnvOptions};
 pub use error::EnvError;
 pub use info::{CommandVerdict, EnvState, ReachInfo};
 pub use reach::ReachEnv;
-pub use task::{GOAL_DIM, MAX_OBSTACLE_DRAWS, ObstacleRule, ReachTask, StepEnd, reach_reward};
+pub use task::{
+    GOAL_DIM, MAX_EPISODE_STEPS, MAX_OBSTACLE_DRAWS, ObstacleRule, ReachTask, StepEnd, reach_reward,
+};

@@ -5,7 +5,7 @@ use kinematics::glam::DVec3;
 use robots::{EnvSpec, RobotPackage};
 
 use crate::arm::{Arm, Move, f64x3};
-use crate::task::{GOAL_DIM, ReachTask};
+use crate::task::{GOAL_DIM, MAX_EPISODE_STEPS, ReachTask};
 use crate::{
     Cause, CommandVerdict, EnvDescriptor, EnvError, EnvOptions, EnvState, ReachConfig, ReachInfo,
 };
@@ -45,10 +45,10 @@ impl ReachEnv {
             &spec.home,
         )?;
         let max_steps = config.max_episode_steps.unwrap_or(spec.max_episode_steps);
-        if max_steps == 0 {
+        if !(1..=MAX_EPISODE_STEPS).contains(&max_steps) {
             return Err(EnvError::InvalidConfig {
                 field: "max_episode_steps",
-                reason: "must be at least 1",
+                reason: "must be 1 to 10000 (MAX_EPISODE_STEPS)",
             });
         }
         let task = ReachTask::new(&spec, config.action_step_factor, max_steps);

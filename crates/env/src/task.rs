@@ -26,6 +26,10 @@ pub enum ObstacleRule {
     Random(RandomObstacle),
 }
 
+/// The most steps an episode may have (the paper's robots take 30 to 100): a description or a
+/// spec asking for more is refused, not run for hours a step at a time.
+pub const MAX_EPISODE_STEPS: u32 = 10_000;
+
 /// Draws tried for one episode's random obstacle before giving up.
 pub const MAX_OBSTACLE_DRAWS: u32 = 1000;
 

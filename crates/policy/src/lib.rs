@@ -30,7 +30,8 @@ pub use nets::{
     MlpConfig, init_linear,
 };
 pub use pretrained::{
-    ActorKind, ActorNet, NetworkConfig, POLICY_FORMAT, Policy, PolicyError, PolicyMeta,
+    ActorKind, ActorNet, MAX_ACTOR_PARAMETERS, NetworkConfig, POLICY_FORMAT, Policy, PolicyError,
+    PolicyMeta,
 };
 
 pub use burn;

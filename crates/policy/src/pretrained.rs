@@ -15,6 +15,12 @@ use crate::{DeterministicActor, GaussianActor, ObservationLayout};
 /// The `format` field of a policy JSON this crate reads.
 pub const POLICY_FORMAT: &str = "reachlab-policy/1";
 
+/// The most parameters an actor read from a policy file may have: as many `f32` as fit in the
+/// 16 MiB a weights file may have (the paper's actors have about 130,000). Checked before any
+/// tensor is allocated, so a `policy.json` asking for a huge network is refused, not an
+/// allocation failure.
+pub const MAX_ACTOR_PARAMETERS: usize = 1 << 22;
+
 /// Why a policy could not be loaded or run.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
@@ -36,6 +42,15 @@ pub enum PolicyError {
     Network {
         /// What is wrong.
         reason: String,
+    },
+    /// The network described has more parameters than [`MAX_ACTOR_PARAMETERS`] (`None`: more
+    /// than a `usize` counts).
+    #[error("the network described has {} parameters, more than the {max} an actor may have", .parameters.map_or("too many".to_owned(), |p| p.to_string()))]
+    TooLarge {
+        /// Its parameter count.
+        parameters: Option<usize>,
+        /// [`MAX_ACTOR_PARAMETERS`].
+        max: usize,
     },
     /// The weights do not fit the network described (wrong shapes, missing or extra tensors,
     /// not a burnpack).
@@ -89,6 +104,25 @@ pub struct NetworkConfig {
     pub hidden: Vec<usize>,
 }
 
+impl NetworkConfig {
+    /// Weights and biases of the actor (`None` when they overflow a `usize`).
+    pub fn parameters(&self) -> Option<usize> {
+        let heads = match self.kind {
+            ActorKind::Deterministic => 1,
+            // μ and log σ.
+            ActorKind::Gaussian => 2,
+        };
+        let mut total = 0usize;
+        let mut width = self.input_dim;
+        for &h in &self.hidden {
+            total = total.checked_add(width.checked_add(1)?.checked_mul(h)?)?;
+            width = h;
+        }
+        let head = width.checked_add(1)?.checked_mul(self.action_dim)?;
+        total.checked_add(head.checked_mul(heads)?)
+    }
+}
+
 /// Everything inference needs, plus provenance (`pretrained/…/policy.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -129,11 +163,19 @@ impl ActorNet {
     /// A freshly initialised actor of the given architecture (weights from `seed`).
     ///
     /// # Errors
-    /// [`PolicyError::Network`] for zero sizes.
+    /// [`PolicyError::Network`] for zero sizes, [`PolicyError::TooLarge`] over
+    /// [`MAX_ACTOR_PARAMETERS`].
     pub fn new(config: &NetworkConfig, device: &Device, seed: u64) -> Result<Self, PolicyError> {
         if config.input_dim == 0 || config.action_dim == 0 || config.hidden.contains(&0) {
             return Err(PolicyError::Network {
                 reason: format!("sizes must be positive: {config:?}"),
+            });
+        }
+        let parameters = config.parameters();
+        if parameters.is_none_or(|p| p > MAX_ACTOR_PARAMETERS) {
+            return Err(PolicyError::TooLarge {
+                parameters,
+                max: MAX_ACTOR_PARAMETERS,
             });
         }
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
@@ -187,7 +229,7 @@ impl ActorNet {
     pub fn load_bytes(self, bytes: &[u8]) -> Result<Self, PolicyError> {
         let weights = |reason: String| PolicyError::Weights { reason };
         let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
-            .map_err(|e| weights(e.to_string()))?;
+            .map_err(|e| weights(format!("not a valid burnpack ({e})")))?;
         Ok(match self {
             Self::Deterministic(a) => Self::Deterministic(
                 a.try_load_record(record)
@@ -388,6 +430,23 @@ mod tests {
         assert!(matches!(
             Policy::from_parts(&bad, &bytes, &device),
             Err(PolicyError::Format { .. })
+        ));
+        // A description asking for a network too large to allocate is refused before it is.
+        let mut huge = meta("deterministic", vec![1 << 20, 1 << 20]);
+        assert!(matches!(
+            Policy::from_parts(&serde_json::to_string(&huge).unwrap(), &bytes, &device),
+            Err(PolicyError::TooLarge {
+                parameters: Some(_),
+                max: MAX_ACTOR_PARAMETERS
+            })
+        ));
+        huge.network.hidden = vec![usize::MAX, usize::MAX];
+        assert!(matches!(
+            Policy::from_parts(&serde_json::to_string(&huge).unwrap(), &bytes, &device),
+            Err(PolicyError::TooLarge {
+                parameters: None,
+                ..
+            })
         ));
         let unknown = json16.replacen("{", "{\"surprise\": 1, ", 1);
         assert!(matches!(

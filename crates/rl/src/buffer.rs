@@ -97,6 +97,61 @@ struct HerState {
     valid: usize,
 }
 
+impl HerState {
+    /// What sampling and overwriting rely on, for a state read from a file: every stored slot
+    /// belongs to an episode whose slots all say so, `valid` counts them, the running episode
+    /// ends at the last slot written. Checked so that a garbled buffer file is refused instead
+    /// of indexing out of bounds, underflowing `valid` or sampling for ever.
+    fn check(&self, capacity: usize, obs_dim: usize, len: usize) -> Result<(), &'static str> {
+        if self.goal_dim == 0 || self.goal_dim.checked_mul(2).is_none_or(|g| g > obs_dim) {
+            return Err("HER goal size");
+        }
+        if self.ep_start.len() != len || self.ep_length.len() != len {
+            return Err("HER episode arrays");
+        }
+        let mut valid = 0;
+        for s in 0..len {
+            let (start, length) = (self.ep_start[s], self.ep_length[s]);
+            if start >= len {
+                return Err("HER episode start");
+            }
+            if length == 0 {
+                continue;
+            }
+            valid += 1;
+            let index_in_episode = (s + capacity - start) % capacity;
+            if length > len || index_in_episode >= length {
+                return Err("HER episode length");
+            }
+            // Each episode's slots are walked once, from its first slot; every other slot
+            // points at a first slot that is walked.
+            let walk = if s == start { length } else { 1 };
+            for k in 0..walk {
+                let t = if s == start {
+                    (start + k) % capacity
+                } else {
+                    start
+                };
+                if t >= len || self.ep_start[t] != start || self.ep_length[t] != length {
+                    return Err("HER episode slots");
+                }
+            }
+        }
+        if valid != self.valid {
+            return Err("HER valid count");
+        }
+        let running_fits = if len < capacity {
+            self.current_len == 0 || self.current_start.checked_add(self.current_len) == Some(len)
+        } else {
+            self.current_start < capacity
+        };
+        if !running_fits {
+            return Err("HER running episode");
+        }
+        Ok(())
+    }
+}
+
 impl ReplayBuffer {
     /// A buffer of `capacity` transitions.
     pub fn new(capacity: usize, obs_dim: usize, action_dim: usize) -> Self {
@@ -136,6 +191,19 @@ impl ReplayBuffer {
             valid: 0,
         });
         b
+    }
+
+    /// Whether `other` was made for the same capacity, transition sizes and HER settings (a
+    /// buffer read from a checkpoint must fit the learner that continues with it).
+    pub(crate) fn same_shape(&self, other: &ReplayBuffer) -> bool {
+        self.capacity == other.capacity
+            && self.obs_dim == other.obs_dim
+            && self.action_dim == other.action_dim
+            && match (&self.her, &other.her) {
+                (None, None) => true,
+                (Some(a), Some(b)) => a.config == b.config && a.goal_dim == b.goal_dim,
+                _ => false,
+            }
     }
 
     /// Transitions stored.
@@ -404,19 +472,25 @@ impl ReplayBuffer {
             _ => return Err(bad("arrays")),
         };
         let n = h.len;
-        let ok = n <= h.capacity
-            && h.pos < h.capacity.max(1)
-            && obs.len() == n * h.obs_dim
-            && next_obs.len() == n * h.obs_dim
-            && actions.len() == n * h.action_dim
+        let times = |a: usize, b: usize| a.checked_mul(b);
+        let ok = h.capacity >= 1
+            && n <= h.capacity
+            && h.pos < h.capacity
+            // The ring fills slot after slot before it wraps.
+            && (n == h.capacity || h.pos == n)
+            && times(n, h.obs_dim) == Some(obs.len())
+            && times(n, h.obs_dim) == Some(next_obs.len())
+            && times(n, h.action_dim) == Some(actions.len())
             && rewards.len() == n
             && h.terminated.len() == n
-            && h.truncated.len() == n
-            && h.her
-                .as_ref()
-                .is_none_or(|s| s.ep_start.len() == n && s.ep_length.len() == n);
+            && h.truncated.len() == n;
         if !ok {
             return Err(bad("sizes"));
+        }
+        if let Some(her) = &h.her
+            && let Err(what) = her.check(h.capacity, h.obs_dim, n)
+        {
+            return Err(bad(what));
         }
         Ok(Self {
             capacity: h.capacity,
@@ -488,6 +562,78 @@ mod tests {
         back.sample(64, &mut r2, &|_, _| 0.5, &mut y);
         assert_eq!(x, y);
         assert!(ReplayBuffer::from_bytes(&[1, 2, 3]).is_err());
+    }
+
+    /// The bytes of `b` with its JSON header edited by `edit`.
+    fn with_header(b: &ReplayBuffer, edit: impl Fn(&mut serde_json::Value)) -> Vec<u8> {
+        let bytes = b.to_bytes().unwrap();
+        let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+        let mut header: serde_json::Value = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
+        edit(&mut header);
+        let header = serde_json::to_vec(&header).unwrap();
+        let mut out = (header.len() as u64).to_le_bytes().to_vec();
+        out.extend_from_slice(&header);
+        out.extend_from_slice(&bytes[8 + n..]);
+        out
+    }
+
+    /// A garbled header that still parses is refused with a typed error: each of these made
+    /// sampling or adding index out of bounds, divide by zero, underflow `valid` or loop for
+    /// ever before the checks.
+    #[wasm_bindgen_test(unsupported = test)]
+    fn an_inconsistent_buffer_file_is_refused_not_sampled() {
+        use serde_json::json;
+        let mut b = ReplayBuffer::with_her(50, 2, 1, 1, her(GoalSelection::Future));
+        fill(&mut b, 4, 7);
+        type Edit = fn(&mut serde_json::Value);
+        let edits: [(&str, Edit); 12] = [
+            ("capacity 0", |h| h["capacity"] = json!(0)),
+            ("pos past len", |h| h["pos"] = json!(40)),
+            ("len past the arrays", |h| h["len"] = json!(29)),
+            ("huge dims", |h| h["obs_dim"] = json!(usize::MAX / 2)),
+            ("goal wider than obs", |h| h["her"]["goal_dim"] = json!(2)),
+            ("no goal", |h| h["her"]["goal_dim"] = json!(0)),
+            ("start out of range", |h| {
+                h["her"]["ep_start"][3] = json!(99)
+            }),
+            ("length past the buffer", |h| {
+                h["her"]["ep_length"][3] = json!(1000)
+            }),
+            ("slot outside its episode", |h| {
+                h["her"]["ep_start"][3] = json!(7)
+            }),
+            ("valid without episodes", |h| {
+                h["her"]["ep_length"] = json!(vec![0; 28]);
+            }),
+            ("valid miscounted", |h| h["her"]["valid"] = json!(29)),
+            ("running episode elsewhere", |h| {
+                h["her"]["current_len"] = json!(3);
+                h["her"]["current_start"] = json!(2);
+            }),
+        ];
+        for (what, edit) in edits {
+            let bytes = with_header(&b, edit);
+            assert!(
+                matches!(
+                    ReplayBuffer::from_bytes(&bytes),
+                    Err(RlError::Checkpoint { .. })
+                ),
+                "{what}: accepted"
+            );
+        }
+        // The unedited header still loads; trailing bytes do not.
+        assert!(ReplayBuffer::from_bytes(&with_header(&b, |_| {})).is_ok());
+        let mut long = b.to_bytes().unwrap();
+        long.push(0);
+        assert!(ReplayBuffer::from_bytes(&long).is_err());
+        // Every truncation is refused.
+        let bytes = b.to_bytes().unwrap();
+        for cut in [0, 7, 8, 20, bytes.len() / 2, bytes.len() - 1] {
+            assert!(
+                ReplayBuffer::from_bytes(&bytes[..cut]).is_err(),
+                "cut {cut}"
+            );
+        }
     }
 
     #[wasm_bindgen_test(unsupported = test)]

@@ -30,15 +30,13 @@ impl Checkpoint {
     /// The blob called `name`.
     ///
     /// # Errors
-    /// [`RlError::Checkpoint`] when it is missing.
+    /// [`RlError::CheckpointFile`] when it is missing.
     pub fn get(&self, name: &str) -> Result<&[u8], RlError> {
         self.files
             .iter()
             .find(|(n, _)| n == name)
             .map(|(_, b)| b.as_slice())
-            .ok_or_else(|| RlError::Checkpoint {
-                reason: format!("`{name}` is missing"),
-            })
+            .ok_or_else(|| file_err(name, "is missing"))
     }
 }
 
@@ -61,6 +59,24 @@ fn err(reason: impl ToString) -> RlError {
     }
 }
 
+fn file_err(file: &str, reason: impl ToString) -> RlError {
+    RlError::CheckpointFile {
+        file: file.to_owned(),
+        reason: reason.to_string(),
+    }
+}
+
+/// What is wrong with a JSON file, in words: cut short, not JSON, or JSON of another shape.
+fn json_problem(e: &serde_json::Error) -> String {
+    use serde_json::error::Category;
+    match e.classify() {
+        Category::Eof => format!("truncated ({e})"),
+        Category::Syntax => format!("not valid JSON ({e})"),
+        Category::Data => format!("not a trainer state ({e})"),
+        Category::Io => e.to_string(),
+    }
+}
+
 fn module_bytes<M: Module>(m: &M) -> Result<Vec<u8>, RlError> {
     Ok(m.clone().into_record().into_bytes().map_err(err)?.to_vec())
 }
@@ -69,9 +85,9 @@ fn module_bytes<M: Module>(m: &M) -> Result<Vec<u8>, RlError> {
 fn load_module<M: Module>(m: M, checkpoint: &Checkpoint, file: &str) -> Result<M, RlError> {
     let bytes = checkpoint.get(file)?;
     let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
-        .map_err(|e| err(format!("{file}: {e}")))?;
+        .map_err(|e| file_err(file, format!("not valid network weights ({e})")))?;
     m.try_load_record(record)
-        .map_err(|e| err(format!("{file}: {e}")))
+        .map_err(|e| file_err(file, format!("does not fit the network ({e})")))
 }
 
 fn optimizer_bytes(o: &ModuleOptimizer) -> Result<Vec<u8>, RlError> {
@@ -86,7 +102,7 @@ fn load_optimizer(
 ) -> Result<ModuleOptimizer, RlError> {
     let bytes = checkpoint.get(file)?;
     o.from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
-        .map_err(|e| err(format!("{file}: {e}")))
+        .map_err(|e| file_err(file, format!("not a valid optimiser state ({e})")))
 }
 
 impl<E: GoalEnv> Trainer<E> {
@@ -163,19 +179,30 @@ impl<E: GoalEnv> Trainer<E> {
     /// # Errors
     /// [`RlError::Checkpoint`] when it is of another run or does not fit.
     pub fn restore(&mut self, checkpoint: &Checkpoint) -> Result<(), RlError> {
-        let meta: Meta = serde_json::from_slice(checkpoint.get("trainer.json")?).map_err(err)?;
+        let meta: Meta = serde_json::from_slice(checkpoint.get("trainer.json")?)
+            .map_err(|e| file_err("trainer.json", json_problem(&e)))?;
         if meta.format != CHECKPOINT_FORMAT {
-            return Err(err(format!(
-                "format `{}` is not `{CHECKPOINT_FORMAT}`",
-                meta.format
-            )));
+            return Err(file_err(
+                "trainer.json",
+                format!("format `{}` is not `{CHECKPOINT_FORMAT}`", meta.format),
+            ));
         }
         if !meta.config.same_learning(&self.config) || meta.seed != self.seed {
             return Err(err(
                 "the checkpoint belongs to a run with another configuration or seed",
             ));
         }
-        let buffer = ReplayBuffer::from_bytes(checkpoint.get("buffer.bin")?)?;
+        let buffer =
+            ReplayBuffer::from_bytes(checkpoint.get("buffer.bin")?).map_err(|e| match e {
+                RlError::Checkpoint { reason } => file_err("buffer.bin", reason),
+                e => e,
+            })?;
+        if !buffer.same_shape(&self.buffer) {
+            return Err(file_err(
+                "buffer.bin",
+                "holds a buffer of another capacity, transition size or HER setting than the run's",
+            ));
+        }
         match &mut self.agent {
             Agent::Td3(a) => {
                 let nets = (
@@ -266,7 +293,7 @@ mod bincode_like {
 
     fn take<'a>(bytes: &mut &'a [u8], n: usize) -> Result<&'a [u8], RlError> {
         if bytes.len() < n {
-            return Err(err("the buffer file is truncated"));
+            return Err(err("truncated"));
         }
         let (head, rest) = bytes.split_at(n);
         *bytes = rest;
@@ -281,19 +308,24 @@ mod bincode_like {
 
     pub fn decode(mut bytes: &[u8]) -> Result<ReplayBuffer, RlError> {
         let n = take_u64(&mut bytes)?;
-        let header = serde_json::from_slice(take(&mut bytes, n)?).map_err(err)?;
+        let header = serde_json::from_slice(take(&mut bytes, n)?)
+            .map_err(|e| err(format!("not a valid buffer header ({e})")))?;
         let mut arrays = Vec::new();
         for _ in 0..4 {
             let len = take_u64(&mut bytes)?;
             let raw = take(
                 &mut bytes,
-                len.checked_mul(4).ok_or_else(|| err("bad length"))?,
+                len.checked_mul(4)
+                    .ok_or_else(|| err("an array length overflows"))?,
             )?;
             arrays.push(
                 raw.chunks_exact(4)
                     .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
                     .collect(),
             );
+        }
+        if !bytes.is_empty() {
+            return Err(err(format!("{} bytes after the last array", bytes.len())));
         }
         ReplayBuffer::join_from_encoding(header, arrays)
     }

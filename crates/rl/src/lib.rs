@@ -79,6 +79,14 @@ pub enum RlError {
         /// What is wrong.
         reason: String,
     },
+    /// One file of a checkpoint is truncated, not valid, or does not fit this learner.
+    #[error("checkpoint file `{file}`: {reason}")]
+    CheckpointFile {
+        /// The file's name inside the checkpoint (`buffer.bin`, `actor.bpk`, …).
+        file: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A transition given to [`ReplayBuffer::add`] has a field of the wrong length; nothing was
     /// stored.
     #[error("the transition's `{field}` has {got} values; the replay buffer stores {expected}")]

@@ -10,7 +10,12 @@ use policy::Policy;
 
 pub use eval::evaluate;
 
+use crate::run::{read_capped, read_text_capped};
 use crate::settings::RunSettings;
+
+/// The most bytes a `policy.json` or a weights file may have (the page's cap,
+/// `playground::catalog::MAX_POLICY_FILE_BYTES`); the paper's actors take under 1 MB.
+pub const MAX_POLICY_FILE_BYTES: u64 = 16 << 20;
 
 /// Where the policy files of a directory are: `dir/policy.json` (a `pretrained/` folder) or
 /// `dir/model/policy.json` (a run directory).
@@ -33,15 +38,25 @@ pub fn load(dir: &Path) -> Result<(Policy, ReachEnv, RunSettings)> {
     let pdir = policy_dir(dir)
         .with_context(|| format!("no policy.json in {} or its model/", dir.display()))?;
     let json_path = pdir.join("policy.json");
-    let json = std::fs::read_to_string(&json_path)
-        .with_context(|| format!("reading {}", json_path.display()))?;
-    let meta: policy::PolicyMeta =
-        serde_json::from_str(&json).with_context(|| format!("parsing {}", json_path.display()))?;
+    let json = read_text_capped(&json_path, MAX_POLICY_FILE_BYTES)?;
+    let meta: policy::PolicyMeta = serde_json::from_str(&json).map_err(|e| {
+        let problem = match e.classify() {
+            serde_json::error::Category::Eof => "truncated",
+            serde_json::error::Category::Data => "not a policy description",
+            _ => "not valid JSON",
+        };
+        anyhow::anyhow!("{}: {problem} ({e})", json_path.display())
+    })?;
     let weights_path = pdir.join(&meta.weights);
-    let weights = std::fs::read(&weights_path)
-        .with_context(|| format!("reading {}", weights_path.display()))?;
-    let (policy, env) = eval::load_policy(&json, &weights, &Device::flex())
-        .with_context(|| format!("loading the policy in {}", pdir.display()))?;
+    let weights = read_capped(&weights_path, MAX_POLICY_FILE_BYTES)?;
+    let (policy, env) = eval::load_policy(&json, &weights, &Device::flex()).map_err(|e| {
+        // Name the file the problem is in: the weights, or the description.
+        let file = match &e {
+            eval::EvalError::Policy(policy::PolicyError::Weights { .. }) => &weights_path,
+            _ => &json_path,
+        };
+        anyhow::anyhow!("{}: {e}", file.display())
+    })?;
     let descriptor = eval::descriptor_of(&policy)?;
     let settings = RunSettings::from_descriptor(&descriptor, &policy.meta().algo);
     Ok((policy, env, settings))

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 use crate::metrics::{LogMetrics, PolicyMetrics};
-use crate::run::{RunRecord, write_atomic};
+use crate::run::write_atomic;
 
 /// The reference folder (`REACHLAB_REFERENCE_DIR`, default `../shared/reference` beside the
 /// repository), if it exists.
@@ -43,7 +43,7 @@ pub fn paper_curve(env: &str, algo_name: &str, robot: &str) -> Option<PathBuf> {
 /// # Errors
 /// An unreadable log.
 pub fn plot_run(run_dir: &Path) -> Result<String> {
-    let record: RunRecord = toml::from_str(&fs::read_to_string(run_dir.join("run.toml"))?)?;
+    let record = run::read_record(&run_dir.join("run.toml"))?;
     let s = &record.settings;
     let mut curves = vec![plot::Curve {
         label: format!("reachlab {}", s.algo_name()),
@@ -85,8 +85,7 @@ pub fn export(
     episodes: usize,
     seed: u64,
 ) -> Result<(PolicyMetrics, LogMetrics)> {
-    let record: RunRecord =
-        toml::from_str(&fs::read_to_string(run_dir.join("run.toml")).context("reading run.toml")?)?;
+    let record = run::read_record(&run_dir.join("run.toml"))?;
     let (policy, mut env, settings) = evaluate::load(run_dir)?;
     let (figures, runs) = evaluate::evaluate(&policy, &mut env, episodes, seed)?;
     // The paper's 100 targets leave the position error a standard error of about 0.25 mm; ten
@@ -119,11 +118,10 @@ pub fn export(
             "paper": paper::tables_1_4(&settings.env, &algo, &settings.robot),
         },
     });
-    let weights = fs::read(
-        evaluate::policy_dir(run_dir)
-            .context("model")?
-            .join(&meta.weights),
-    )?;
+    let weights_path = evaluate::policy_dir(run_dir)
+        .context("model")?
+        .join(&meta.weights);
+    let weights = run::read_capped(&weights_path, evaluate::MAX_POLICY_FILE_BYTES)?;
     write_atomic(&out.join(&meta.weights), &weights)?;
     write_atomic(
         &out.join("policy.json"),

@@ -386,9 +386,7 @@ fn main() -> Result<()> {
                 let env = match (&env, &dir) {
                     (Some(e), _) => e.clone(),
                     (None, Some(d)) if d.join("run.toml").is_file() => {
-                        let record: train::run::RunRecord =
-                            toml::from_str(&std::fs::read_to_string(d.join("run.toml"))?)?;
-                        record.settings.env
+                        train::run::read_record(&d.join("run.toml"))?.settings.env
                     }
                     _ => bail!("--env e1|e2 is needed to evaluate {}", path.display()),
                 };
@@ -430,9 +428,7 @@ fn main() -> Result<()> {
             episodes,
             seed,
         }) => {
-            let record: train::run::RunRecord = toml::from_str(
-                &std::fs::read_to_string(run_dir.join("run.toml")).context("reading run.toml")?,
-            )?;
+            let record = train::run::read_record(&run_dir.join("run.toml"))?;
             let s = &record.settings;
             let out = out.unwrap_or_else(|| {
                 repo_root()

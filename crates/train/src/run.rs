@@ -92,50 +92,173 @@ pub fn git_commit() -> String {
         .unwrap_or_else(|| "unknown".into())
 }
 
-/// Writes `bytes` to `path` atomically (a temporary file, then a rename).
+/// The most bytes a file of a checkpoint may have (the replay buffer is the big one: a million
+/// transitions of the widest environment take about 300 MB).
+pub const MAX_CHECKPOINT_FILE_BYTES: u64 = 4 << 30;
+
+/// The most files a checkpoint directory may hold (a SAC checkpoint has 9).
+pub const MAX_CHECKPOINT_FILES: usize = 32;
+
+/// The most bytes of the small text files of a run: `run.toml`, `latest`.
+pub const MAX_RUN_FILE_BYTES: u64 = 1 << 20;
+
+/// Why a file of a run could not be read.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunFileError {
+    /// The file is larger than its cap; nothing of it was read.
+    #[error("{}: {bytes} bytes, more than the {max} this file may have", .path.display())]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Its size.
+        bytes: u64,
+        /// The cap.
+        max: u64,
+    },
+    /// A checkpoint directory holds more files than a checkpoint has.
+    #[error("{}: more than {max} files, not a checkpoint", .path.display())]
+    TooManyFiles {
+        /// The directory.
+        path: PathBuf,
+        /// The cap.
+        max: usize,
+    },
+    /// `latest` does not name a checkpoint of this run.
+    #[error("{}: `{found}` is not the name of a checkpoint (checkpoint-<8 digits>)", .path.display())]
+    BadLatest {
+        /// The `latest` file.
+        path: PathBuf,
+        /// What it holds (at most 80 characters of it).
+        found: String,
+    },
+}
+
+/// Reads `path` whole, refusing a file over `max` bytes before reading it.
 ///
 /// # Errors
-/// I/O failures.
+/// [`RunFileError::TooLarge`], or the I/O error, with the path.
+pub fn read_capped(path: &Path, max: u64) -> Result<Vec<u8>> {
+    let mut f = fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
+    let bytes = f
+        .metadata()
+        .with_context(|| format!("reading {}", path.display()))?
+        .len();
+    if bytes > max {
+        return Err(RunFileError::TooLarge {
+            path: path.to_owned(),
+            bytes,
+            max,
+        }
+        .into());
+    }
+    let mut out = Vec::with_capacity(usize::try_from(bytes).unwrap_or(0));
+    // `take`: a file that grows while it is read still stops at the cap.
+    std::io::Read::read_to_end(&mut std::io::Read::take(&mut f, max + 1), &mut out)
+        .with_context(|| format!("reading {}", path.display()))?;
+    if out.len() as u64 > max {
+        return Err(RunFileError::TooLarge {
+            path: path.to_owned(),
+            bytes: out.len() as u64,
+            max,
+        }
+        .into());
+    }
+    Ok(out)
+}
+
+/// [`read_capped`] for a text file.
+///
+/// # Errors
+/// As [`read_capped`], and bytes that are not UTF-8.
+pub fn read_text_capped(path: &Path, max: u64) -> Result<String> {
+    String::from_utf8(read_capped(path, max)?)
+        .with_context(|| format!("{}: not UTF-8 text", path.display()))
+}
+
+/// Creates `path`, writes `bytes` and syncs them to the disk; every error names the file.
+fn write_synced(path: &Path, bytes: &[u8]) -> Result<()> {
+    let mut f = fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    f.write_all(bytes)
+        .with_context(|| format!("writing {} bytes to {}", bytes.len(), path.display()))?;
+    f.sync_all()
+        .with_context(|| format!("syncing {}", path.display()))
+}
+
+/// Writes `bytes` to `path` atomically (a temporary file, then a rename): the file is either
+/// the old one or the new one, never a part of either. A failed write (a full disk, a read-only
+/// directory) removes the temporary and leaves the old file as it was.
+///
+/// # Errors
+/// I/O failures, naming `path` and the step that failed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     // A name of this process's own, so that two processes writing the same file (array tasks
     // refreshing an aggregate) never share the temporary.
-    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
-    {
-        let mut f =
-            fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+    let tmp = temporary(path);
+    let written = write_synced(&tmp, bytes).and_then(|()| {
+        fs::rename(&tmp, path)
+            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+    });
+    if written.is_err() {
+        let _ = fs::remove_file(&tmp);
     }
-    fs::rename(&tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+    written.with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// The temporary name [`write_atomic`] writes `path` under first.
+fn temporary(path: &Path) -> PathBuf {
+    path.with_extension(format!("tmp-{}", std::process::id()))
+}
+
+/// Whether `name` is what [`write_checkpoint`] names a checkpoint (`checkpoint-` and 8 digits).
+fn is_checkpoint_name(name: &str) -> bool {
+    name.strip_prefix("checkpoint-")
+        .is_some_and(|d| d.len() == 8 && d.bytes().all(|b| b.is_ascii_digit()))
 }
 
 fn write_checkpoint(dir: &Path, checkpoint: &Checkpoint, steps: u64) -> Result<()> {
     let name = format!("checkpoint-{steps:08}");
     let tmp = dir.join(format!("{name}.tmp"));
+    let written = write_checkpoint_dir(dir, &tmp, &name, checkpoint);
+    if written.is_err() {
+        // A half-written checkpoint is never left behind; `latest` still names the last good
+        // one.
+        let _ = fs::remove_dir_all(&tmp);
+    }
+    written.with_context(|| {
+        format!(
+            "cannot write the checkpoint at step {steps} in {}; the last good checkpoint is kept",
+            dir.display()
+        )
+    })
+}
+
+fn write_checkpoint_dir(dir: &Path, tmp: &Path, name: &str, checkpoint: &Checkpoint) -> Result<()> {
     if tmp.exists() {
-        fs::remove_dir_all(&tmp)?;
+        fs::remove_dir_all(tmp).with_context(|| format!("removing {}", tmp.display()))?;
     }
-    fs::create_dir_all(&tmp)?;
+    fs::create_dir_all(tmp).with_context(|| format!("creating {}", tmp.display()))?;
     for (file, bytes) in &checkpoint.files {
-        let mut f = fs::File::create(tmp.join(file))?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+        write_synced(&tmp.join(file), bytes)?;
     }
-    let final_dir = dir.join(&name);
+    let final_dir = dir.join(name);
     if final_dir.exists() {
-        fs::remove_dir_all(&final_dir)?;
+        fs::remove_dir_all(&final_dir)
+            .with_context(|| format!("removing {}", final_dir.display()))?;
     }
-    fs::rename(&tmp, &final_dir)?;
-    let previous = fs::read_to_string(dir.join("latest")).ok();
-    write_atomic(&dir.join("latest"), name.as_bytes())?;
+    fs::rename(tmp, &final_dir)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), final_dir.display()))?;
+    let latest = dir.join("latest");
+    let previous = fs::read_to_string(&latest).ok();
+    write_atomic(&latest, name.as_bytes())?;
     // Only after `latest` points at the new one is the old one removed.
     if let Some(previous) = previous.map(|p| p.trim().to_owned())
         && previous != name
+        && is_checkpoint_name(&previous)
     {
         let old = dir.join(previous);
-        if old.starts_with(dir) && old.exists() {
-            fs::remove_dir_all(old)?;
+        if old.exists() {
+            fs::remove_dir_all(&old).with_context(|| format!("removing {}", old.display()))?;
         }
     }
     Ok(())
@@ -144,7 +267,12 @@ fn write_checkpoint(dir: &Path, checkpoint: &Checkpoint, steps: u64) -> Result<(
 /// Keeps the header and the rows of `log` up to `timesteps` (the first column); a missing log
 /// becomes a header only.
 fn truncate_log(log: &Path, timesteps: u64) -> Result<()> {
-    let text = fs::read_to_string(log).unwrap_or_default();
+    // Only a missing log is an empty one: an unreadable one is an error, not a log to drop.
+    let text = match fs::read(log) {
+        Ok(bytes) => String::from_utf8_lossy(&bytes).into_owned(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+        Err(e) => return Err(e).with_context(|| format!("reading {}", log.display())),
+    };
     let mut out = format!("{}\n", csv_header());
     for line in text.lines().skip(1) {
         let steps = line.split(',').next().and_then(|c| c.parse::<u64>().ok());
@@ -163,17 +291,45 @@ fn truncate_log(log: &Path, timesteps: u64) -> Result<()> {
     Ok(())
 }
 
-fn read_checkpoint(dir: &Path) -> Result<Checkpoint> {
-    let name = fs::read_to_string(dir.join("latest"))
-        .context("the run has no checkpoint to resume from")?;
-    let cdir = dir.join(name.trim());
+/// The latest checkpoint of the run in `dir`: its directory and its files.
+fn read_checkpoint(dir: &Path) -> Result<(PathBuf, Checkpoint)> {
+    let latest = dir.join("latest");
+    let name = read_text_capped(&latest, MAX_RUN_FILE_BYTES)?;
+    let name = name.trim();
+    if !is_checkpoint_name(name) {
+        return Err(RunFileError::BadLatest {
+            path: latest,
+            found: name.chars().take(80).collect(),
+        }
+        .into());
+    }
+    let cdir = dir.join(name);
     let mut files = Vec::new();
     for entry in fs::read_dir(&cdir).with_context(|| format!("reading {}", cdir.display()))? {
-        let entry = entry?;
+        let entry = entry.with_context(|| format!("reading {}", cdir.display()))?;
+        if files.len() == MAX_CHECKPOINT_FILES {
+            return Err(RunFileError::TooManyFiles {
+                path: cdir,
+                max: MAX_CHECKPOINT_FILES,
+            }
+            .into());
+        }
         let name = entry.file_name().to_string_lossy().into_owned();
-        files.push((name, fs::read(entry.path())?));
+        files.push((name, read_capped(&entry.path(), MAX_CHECKPOINT_FILE_BYTES)?));
     }
-    Ok(Checkpoint { files })
+    Ok((cdir, Checkpoint { files }))
+}
+
+/// Continues `trainer` from the latest checkpoint in `dir`; an error names the checkpoint file
+/// and what is wrong with it.
+fn restore(trainer: &mut Trainer<ReachEnv>, dir: &Path) -> Result<()> {
+    let (cdir, checkpoint) = read_checkpoint(dir)?;
+    trainer.restore(&checkpoint).map_err(|e| match e {
+        RlError::CheckpointFile { file, reason } => {
+            anyhow::anyhow!("{}: {reason}", cdir.join(file).display())
+        }
+        e => anyhow::Error::new(e).context(format!("restoring {}", cdir.display())),
+    })
 }
 
 /// Writes the trained actor as a policy folder (`policy.json` + `actor.bpk`).
@@ -186,7 +342,7 @@ pub fn write_model(
     record: &RunRecord,
     evaluation: serde_json::Value,
 ) -> Result<()> {
-    fs::create_dir_all(dir)?;
+    fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let (actor, network) = trainer.agent().export_actor(&record.resolved.net_arch);
     let weights = actor.to_bytes()?;
     write_atomic(&dir.join("actor.bpk"), &weights)?;
@@ -269,9 +425,7 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
 
     let record_path = dir.join("run.toml");
     if options.resume {
-        let text = fs::read_to_string(&record_path)
-            .with_context(|| format!("reading {}", record_path.display()))?;
-        let previous: RunRecord = toml::from_str(&text).context("parsing run.toml")?;
+        let previous = read_record(&record_path)?;
         // Everything must match but the step budget (resuming to train longer is fine).
         let mut same = previous.settings.clone();
         same.overrides.clone_from(&record.settings.overrides);
@@ -294,7 +448,7 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
             );
         }
         if dir.join("latest").is_file() {
-            trainer.restore(&read_checkpoint(dir)?)?;
+            restore(&mut trainer, dir)?;
         }
         // Else the run was stopped before its first checkpoint: it continues from step 0 (the
         // trainer is deterministic by seed, so this is the same run).
@@ -314,16 +468,18 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
         if options.force && record_path.exists() {
             fs::remove_dir_all(dir).with_context(|| format!("clearing {}", dir.display()))?;
         }
-        fs::create_dir_all(dir)?;
+        fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         write_atomic(&record_path, toml::to_string_pretty(&record)?.as_bytes())?;
         write_atomic(
             &dir.join("progress.csv"),
             format!("{}\n", csv_header()).as_bytes(),
         )?;
     }
+    let log_path = dir.join("progress.csv");
     let mut csv = fs::OpenOptions::new()
         .append(true)
-        .open(dir.join("progress.csv"))?;
+        .open(&log_path)
+        .with_context(|| format!("opening {}", log_path.display()))?;
 
     let total = algo_config.total_timesteps;
     let threshold = metrics::threshold(&settings.env);
@@ -379,7 +535,8 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
                         &last_losses,
                         algo_config.learning_rate
                     )
-                )?;
+                )
+                .with_context(|| format!("writing {}", log_path.display()))?;
                 pb.set_message(format!(
                     "success {:.2}  reward {:.3}  length {:.1}",
                     stats.success_rate, stats.ep_rew_mean, stats.ep_len_mean
@@ -424,7 +581,154 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
     Ok(summary)
 }
 
+/// Reads and parses a run's `run.toml`; errors name the file.
+///
+/// # Errors
+/// A missing, oversized or unreadable file, or one that is not a run record.
+pub fn read_record(path: &Path) -> Result<RunRecord> {
+    let text = read_text_capped(path, MAX_RUN_FILE_BYTES)?;
+    toml::from_str(&text).with_context(|| format!("{}: not a valid run record", path.display()))
+}
+
 /// The run directory for `settings` under `root` (default `runs/`).
 pub fn default_dir(root: &Path, settings: &RunSettings) -> PathBuf {
     root.join(settings.run_name())
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("reachlab-run-unit-{}-{name}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    /// A real ENOSPC: the temporary `write_atomic` writes first is `/dev/full`. The error names
+    /// the file and says the disk is full; the old file is untouched, the temporary is gone.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_full_disk_leaves_the_old_file_and_no_temporary() {
+        let dir = scratch("full");
+        let path = dir.join("run.toml");
+        fs::write(&path, b"the good one").unwrap();
+        let tmp = temporary(&path);
+        std::os::unix::fs::symlink("/dev/full", &tmp).unwrap();
+        let e = write_atomic(&path, &[7; 10_000]).unwrap_err();
+        let text = format!("{e:#}");
+        assert!(
+            text.contains(&format!("cannot write {}", path.display())),
+            "{text}"
+        );
+        assert!(text.contains("No space left on device"), "{text}");
+        assert_eq!(fs::read(&path).unwrap(), b"the good one");
+        assert!(
+            fs::symlink_metadata(&tmp).is_err(),
+            "the temporary was left"
+        );
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    /// A checkpoint whose writing fails after some of its files (here the second cannot be
+    /// created) leaves `latest` and the checkpoint it names as they were, and no temporary.
+    #[test]
+    fn a_checkpoint_failing_midway_keeps_the_last_good_one() {
+        let dir = scratch("midway");
+        let good = Checkpoint {
+            files: vec![
+                ("a.bin".into(), vec![1; 100]),
+                ("b.bin".into(), vec![2; 100]),
+            ],
+        };
+        write_checkpoint(&dir, &good, 50).unwrap();
+        let bad = Checkpoint {
+            files: vec![
+                ("a.bin".into(), vec![3; 100]),
+                ("no-such-dir/b.bin".into(), vec![4; 100]),
+            ],
+        };
+        let e = write_checkpoint(&dir, &bad, 100).unwrap_err();
+        let text = format!("{e:#}");
+        assert!(
+            text.contains("cannot write the checkpoint at step 100")
+                && text.contains("no-such-dir/b.bin"),
+            "{text}"
+        );
+        assert_eq!(
+            fs::read_to_string(dir.join("latest")).unwrap(),
+            "checkpoint-00000050"
+        );
+        let (cdir, back) = read_checkpoint(&dir).unwrap();
+        assert_eq!(cdir, dir.join("checkpoint-00000050"));
+        let mut files = back.files;
+        files.sort();
+        assert_eq!(files, good.files);
+        assert!(!dir.join("checkpoint-00000100.tmp").exists());
+        assert!(!dir.join("checkpoint-00000100").exists());
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn files_over_their_caps_and_a_foreign_latest_are_refused() {
+        let dir = scratch("caps");
+        let path = dir.join("f");
+        fs::write(&path, [0u8; 11]).unwrap();
+        assert_eq!(read_capped(&path, 11).unwrap().len(), 11);
+        let e = read_capped(&path, 10).unwrap_err();
+        assert_eq!(
+            e.downcast_ref::<RunFileError>(),
+            Some(&RunFileError::TooLarge {
+                path: path.clone(),
+                bytes: 11,
+                max: 10
+            })
+        );
+        for name in ["../../etc", "checkpoint-1", "checkpoint-0000010x", ""] {
+            fs::write(dir.join("latest"), name).unwrap();
+            let e = read_checkpoint(&dir).unwrap_err();
+            assert!(
+                matches!(
+                    e.downcast_ref::<RunFileError>(),
+                    Some(RunFileError::BadLatest { .. })
+                ),
+                "{name}: {e:#}"
+            );
+        }
+        fs::write(dir.join("latest"), "checkpoint-00000001").unwrap();
+        fs::create_dir_all(dir.join("checkpoint-00000001")).unwrap();
+        for k in 0..=MAX_CHECKPOINT_FILES {
+            fs::write(dir.join("checkpoint-00000001").join(k.to_string()), b"").unwrap();
+        }
+        let e = read_checkpoint(&dir).unwrap_err();
+        assert!(
+            matches!(
+                e.downcast_ref::<RunFileError>(),
+                Some(RunFileError::TooManyFiles { .. })
+            ),
+            "{e:#}"
+        );
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    /// A log with a byte that is not UTF-8 kept its rows (it was read as empty and replaced by
+    /// its header, losing the whole log).
+    #[test]
+    fn a_log_with_a_garbled_byte_keeps_its_rows() {
+        let dir = scratch("log");
+        let log = dir.join("progress.csv");
+        let row = |t: u64| format!("{t},1,0.1,10.0,0,-1,30,0,,,,0.001\n");
+        let mut bytes = format!("{}\n{}{}", csv_header(), row(10), row(20)).into_bytes();
+        bytes.extend_from_slice(b"30,3,0.3,\xff\n");
+        fs::write(&log, &bytes).unwrap();
+        truncate_log(&log, 25).unwrap();
+        assert_eq!(
+            fs::read_to_string(&log).unwrap(),
+            format!("{}\n{}{}", csv_header(), row(10), row(20))
+        );
+        let _ = fs::remove_dir_all(&dir);
+    }
 }
