@@ -291,9 +291,14 @@ mod bincode_like {
         Ok(out)
     }
 
+    /// The next `n` bytes. A length prefix past the end (a cut file, or a garbled prefix) is
+    /// refused before anything of that length is allocated.
     fn take<'a>(bytes: &mut &'a [u8], n: usize) -> Result<&'a [u8], RlError> {
         if bytes.len() < n {
-            return Err(err("truncated"));
+            return Err(err(format!(
+                "truncated: {n} bytes expected, {} left (a cut file or a garbled length)",
+                bytes.len()
+            )));
         }
         let (head, rest) = bytes.split_at(n);
         *bytes = rest;

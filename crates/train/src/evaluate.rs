@@ -47,6 +47,18 @@ pub fn load(dir: &Path) -> Result<(Policy, ReachEnv, RunSettings)> {
         };
         anyhow::anyhow!("{}: {problem} ({e})", json_path.display())
     })?;
+    // A file beside the description: `export` writes it under the same name.
+    let mut parts = Path::new(&meta.weights).components();
+    if !matches!(
+        (parts.next(), parts.next()),
+        (Some(std::path::Component::Normal(_)), None)
+    ) {
+        anyhow::bail!(
+            "{}: `weights` must name a file beside it, not `{}`",
+            json_path.display(),
+            meta.weights.chars().take(80).collect::<String>()
+        );
+    }
     let weights_path = pdir.join(&meta.weights);
     let weights = read_capped(&weights_path, MAX_POLICY_FILE_BYTES)?;
     let (policy, env) = eval::load_policy(&json, &weights, &Device::flex()).map_err(|e| {

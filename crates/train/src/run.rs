@@ -672,6 +672,29 @@ mod tests {
         let _ = fs::remove_dir_all(&dir);
     }
 
+    /// `latest` is read back to find the checkpoint to remove once a new one is written: one
+    /// naming `../<dir>` removed that directory outside the run (`Path::starts_with` compares
+    /// components, and `run/../x` starts with `run`). Only a checkpoint's name is removed now.
+    #[test]
+    fn a_latest_outside_the_run_never_has_its_target_removed() {
+        let root = scratch("outside");
+        let (run, precious) = (root.join("run"), root.join("precious"));
+        fs::create_dir_all(&run).unwrap();
+        fs::create_dir_all(&precious).unwrap();
+        fs::write(precious.join("keep"), b"keep").unwrap();
+        fs::write(run.join("latest"), "../precious").unwrap();
+        let c = Checkpoint {
+            files: vec![("a.bin".into(), vec![1; 10])],
+        };
+        write_checkpoint(&run, &c, 50).unwrap();
+        assert_eq!(fs::read(precious.join("keep")).unwrap(), b"keep");
+        assert_eq!(
+            fs::read_to_string(run.join("latest")).unwrap(),
+            "checkpoint-00000050"
+        );
+        let _ = fs::remove_dir_all(&root);
+    }
+
     #[test]
     fn files_over_their_caps_and_a_foreign_latest_are_refused() {
         let dir = scratch("caps");

@@ -420,6 +420,22 @@ fn a_corrupt_policy_file_is_named_with_its_problem() {
             &[&path.display().to_string(), words],
         );
     }
+    // Weights named outside the policy's folder (which `export` would also write there).
+    for weights in ["../run.toml", "/etc/hostname", ""] {
+        copy_dir(&base, &dir);
+        let mut meta: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
+        meta["weights"] = weights.into();
+        std::fs::write(&json_path, serde_json::to_vec(&meta).unwrap()).unwrap();
+        assert_refused(
+            &format!("weights {weights}"),
+            eval(&dir),
+            &[
+                &json_path.display().to_string(),
+                "`weights` must name a file beside it",
+            ],
+        );
+    }
     // A corrupt run record is named too (`eval` reads it for the log's environment).
     copy_dir(&base, &dir);
     std::fs::write(dir.join("run.toml"), "robot = [").unwrap();
