@@ -202,6 +202,20 @@ fn a_checkpoint_restores_the_run_exactly() {
             );
             assert_eq!(x, y, "{algo}: the restored run diverged");
         }
+        // A buffer of another shape than the run's (a tampered `buffer.bin` that decodes) is
+        // refused, naming the file: it made the next `add` fail, or kept the file's capacity.
+        let mut tampered = checkpoint.clone();
+        for (name, bytes) in &mut tampered.files {
+            if name == "buffer.bin" {
+                *bytes = rl::ReplayBuffer::new(7, 1, 1).to_bytes().expect("bytes");
+            }
+        }
+        let mut fresh =
+            Trainer::new(PointReach::new(), config.clone(), 3, &device()).expect("trainer");
+        assert!(matches!(
+            fresh.restore(&tampered),
+            Err(RlError::CheckpointFile { ref file, .. }) if file == "buffer.bin"
+        ));
         // A checkpoint of another configuration is refused.
         let mut other =
             Trainer::new(PointReach::new(), small(algo, !her, 900), 3, &device()).expect("trainer");
