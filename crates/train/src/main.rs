@@ -548,7 +548,7 @@ fn pairs(robot: &str, dirs: Vec<PathBuf>, episodes: usize, seed: u64, json: bool
     use train::obstacles;
     let root = repo_root();
     let dirs = if dirs.is_empty() {
-        obstacles::default_dirs(&root.join("pretrained"), robot)
+        obstacles::default_dirs(&root.join("pretrained"), &root.join("runs/zoo"), robot)
     } else {
         dirs
     };
@@ -582,7 +582,7 @@ fn obstacles_doc(episodes: usize, seed: u64, out: Option<PathBuf>) -> Result<()>
         let name = robots::builtin(id)
             .map(|p| p.spec.name.clone())
             .unwrap_or_else(|_| id.to_owned());
-        let dirs = obstacles::default_dirs(&root.join("pretrained"), id);
+        let dirs = obstacles::default_dirs(&root.join("pretrained"), &root.join("runs/zoo"), id);
         let started = std::time::Instant::now();
         let rows = obstacles::judge(id, &dirs, episodes, seed, &root)?;
         eprintln!(

@@ -37,6 +37,8 @@ pub struct PairRow {
     pub kind: PlannerKind,
     /// The policy folder, relative to the repository when under it.
     pub dir: Option<String>,
+    /// Shipped in `pretrained/` (else a run trained to be measured).
+    pub shipped: bool,
     /// The figures.
     pub metrics: PairMetrics,
 }
@@ -49,18 +51,38 @@ impl PairRow {
 }
 
 /// The policy folders to judge for `robot` by default: every `pretrained/<robot>/e2/*` and
-/// `pretrained/<robot>/e3/*` holding a `policy.json`, E2 first, each sorted by name.
-pub fn default_dirs(pretrained: &Path, robot: &str) -> Vec<PathBuf> {
+/// `pretrained/<robot>/e3/*` holding a `policy.json`, E2 first, each sorted by name; then the
+/// E3 runs of `runs` (`<robot>__e3__<folder>__<seed>/model/`) trained to be measured, whose
+/// folder ships nothing (the zoo's `role = "measure"` entries).
+pub fn default_dirs(pretrained: &Path, runs: &Path, robot: &str) -> Vec<PathBuf> {
     let mut found = Vec::new();
+    let sorted_dirs = |dir: &Path| -> Vec<PathBuf> {
+        let mut here: Vec<PathBuf> = std::fs::read_dir(dir)
+            .map(|entries| entries.flatten().map(|d| d.path()).collect())
+            .unwrap_or_default();
+        here.sort();
+        here
+    };
     for env in ["e2", "e3"] {
-        if let Ok(entries) = std::fs::read_dir(pretrained.join(robot).join(env)) {
-            let mut here: Vec<PathBuf> = entries
-                .flatten()
-                .map(|d| d.path())
-                .filter(|p| p.join("policy.json").is_file())
-                .collect();
-            here.sort();
-            found.extend(here);
+        let here = sorted_dirs(&pretrained.join(robot).join(env));
+        found.extend(here.into_iter().filter(|p| p.join("policy.json").is_file()));
+    }
+    let prefix = format!("{robot}__e3__");
+    for run in sorted_dirs(runs) {
+        let Some(name) = run.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+            continue;
+        };
+        let Some(folder) = name
+            .strip_prefix(&prefix)
+            .and_then(|rest| rest.rsplit_once("__"))
+            .map(|(folder, _seed)| folder.to_owned())
+        else {
+            continue;
+        };
+        let model = run.join("model");
+        let shipped = pretrained.join(robot).join("e3").join(&folder);
+        if model.join("policy.json").is_file() && !shipped.join("policy.json").is_file() {
+            found.push(model);
         }
     }
     found
@@ -94,6 +116,7 @@ pub fn judge(
         label: "straight-line IK".into(),
         kind: PlannerKind::StraightIk,
         dir: None,
+        shipped: false,
         metrics,
     }];
     for dir in dirs {
@@ -116,9 +139,23 @@ pub fn judge(
             PlannerKind::Other
         };
         let shown = dir.strip_prefix(root).unwrap_or(dir).display().to_string();
-        let folder = dir
-            .file_name()
-            .map_or_else(String::new, |n| n.to_string_lossy().to_uppercase());
+        // Shipped: a policy folder of `pretrained/`; else a run (its directory or its model).
+        let shipped = dir.join("policy.json").is_file()
+            && dir.components().any(|c| c.as_os_str() == "pretrained");
+        // A policy folder is named `<algo>[_her][-variant]`, a run by `<robot>__<env>__<folder>__<seed>`.
+        let named = if dir.ends_with("model") {
+            dir.parent()
+        } else {
+            Some(dir.as_path())
+        };
+        let folder = named
+            .and_then(Path::file_name)
+            .map(|n| n.to_string_lossy().into_owned())
+            .map(|n| match n.split("__").nth(2) {
+                Some(folder) => folder.to_owned(),
+                None => n,
+            })
+            .map_or_else(String::new, |n| n.to_uppercase());
         rows.push(PairRow {
             label: format!(
                 "{} {}",
@@ -127,17 +164,18 @@ pub fn judge(
             ),
             kind,
             dir: Some(shown),
+            shipped,
             metrics,
         });
     }
     Ok(rows)
 }
 
-/// The E3 policy of `rows` that measured best: the highest success, then the fewest
+/// The shipped E3 policy of `rows` that measured best: the highest success, then the fewest
 /// collisions, then the smallest position error.
 pub fn best_e3(rows: &[PairRow]) -> Option<&PairRow> {
     rows.iter()
-        .filter(|r| r.kind == PlannerKind::E3Policy)
+        .filter(|r| r.kind == PlannerKind::E3Policy && r.shipped)
         .min_by(|a, b| {
             let (a, b) = (&a.metrics, &b.metrics);
             b.success_rate
@@ -185,6 +223,9 @@ pub fn robot_table(rows: &[PairRow]) -> String {
         if row.kind == PlannerKind::E3Policy && !row.meets_goal() {
             mark.push_str(" ▼");
         }
+        if !row.shipped && row.kind != PlannerKind::StraightIk {
+            mark.push_str(" (measured, not shipped)");
+        }
         out.push_str(&table_row(row, &mark));
     }
     out
@@ -205,8 +246,9 @@ pub fn document(tables: &[(String, String, Vec<PairRow>)], episodes: usize, seed
          radius). Success: the tool within the threshold with no collision. Clearance: the smallest \
          distance between the robot's colliders and the obstacle's test box over the episode's moves \
          (0 in a collision).\n\n\
-         ★ marks the E3 policy the page offers first for the robot (the best measured here); ▼ an E3 \
-         policy short of the goal (success ≥ {GOAL_SUCCESS}, obstacle collisions ≤ {GOAL_COLLISIONS}).\n\n",
+         ★ marks the E3 policy the page offers first for the robot (the best shipped one, measured \
+         here); *measured, not shipped* a run trained for the comparison (the zoo's \
+         `role = \"measure\"`, from `runs/zoo/`); ▼ an E3 policy short of the goal (success ≥ {GOAL_SUCCESS}, obstacle collisions ≤ {GOAL_COLLISIONS}).\n\n",
         seed + episodes as u64 - 1
     );
     out.push_str("## Summary\n\n| robot | straight-line IK success | E2 policy success | best E3 policy | its success | its collisions | goal met |\n|---|---|---|---|---|---|---|\n");
@@ -247,6 +289,7 @@ mod tests {
             label: label.into(),
             kind,
             dir: None,
+            shipped: true,
             metrics: PairMetrics {
                 episodes: 100,
                 success_rate: success,

@@ -352,7 +352,8 @@ pub fn write_model(
         network,
         observation_layout: trainer.layout().clone(),
         weights: "actor.bpk".into(),
-        env: record.settings.descriptor()?.to_json(),
+        // The environment as it runs (E3 forces swept checks whatever the settings asked).
+        env: trainer.env().descriptor().to_json(),
         recipe: serde_json::json!({
             "preset": record.settings.preset,
             "seed": record.settings.seed,
@@ -413,7 +414,7 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
     let algo_config = settings.algo_config()?;
     let reach_config = settings.reach_config()?;
     let env = ReachEnv::builtin(&settings.robot, reach_config)?;
-    debug_assert_eq!(env.descriptor(), settings.descriptor()?);
+    debug_assert_eq!(env.descriptor().robot, settings.descriptor()?.robot);
     let record = RunRecord {
         settings: settings.clone(),
         resolved: algo_config.clone(),

@@ -34,6 +34,9 @@ pub enum Role {
     Ship,
     /// Another seed of a shipped row: only its figures are kept.
     Spread,
+    /// Trained to be measured beside the shipped policies (E3's DDPG against its TD3): its
+    /// run directory's exported model is the result; nothing goes to `pretrained/`.
+    Measure,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -289,21 +292,26 @@ fn exported_matches(entry: &Entry, dir: &Path) -> bool {
         && r["timesteps"].as_u64().is_some_and(|t| t >= entry.steps)
 }
 
+/// Whether the run directory `dir` holds `entry`'s finished training and its exported model.
+fn trained(entry: &Entry, dir: &Path) -> bool {
+    json_file(&dir.join("summary.json"))
+        .and_then(|s| s["timesteps"].as_u64())
+        .is_some_and(|t| t >= entry.steps)
+        && dir.join("model").join("policy.json").is_file()
+}
+
 /// The status of `entry`.
 pub fn status(entry: &Entry, dirs: &SweepDirs) -> Status {
     let done = match entry.role {
         Role::Ship => exported_matches(entry, &entry.policy_dir(&dirs.pretrained)),
         Role::Spread => entry.spread_file(&dirs.pretrained).is_file(),
+        Role::Measure => trained(entry, &dirs.runs.join(entry.run_name())),
     };
     if done {
         return Status::Done;
     }
     let dir = dirs.runs.join(entry.run_name());
-    let trained = json_file(&dir.join("summary.json"))
-        .and_then(|s| s["timesteps"].as_u64())
-        .is_some_and(|t| t >= entry.steps)
-        && dir.join("model").join("policy.json").is_file();
-    if trained {
+    if trained(entry, &dir) {
         Status::Trained
     } else if dir.join("latest").is_file() || dir.join("run.toml").is_file() {
         Status::Partial
@@ -468,6 +476,12 @@ pub fn run_index(manifest: &Manifest, index: usize, dirs: &SweepDirs, quiet: boo
             }
             write_atomic(&path, serde_json::to_string_pretty(&figures)?.as_bytes())?;
             println!("run {index}: figures in {}", path.display());
+        }
+        Role::Measure => {
+            println!(
+                "run {index}: measured only, in {}",
+                dir.join("model").display()
+            );
         }
     }
     write_aggregate(manifest, dirs)?;

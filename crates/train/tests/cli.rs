@@ -153,7 +153,7 @@ fn bad_configurations_name_the_problem() {
             "gamma",
         ),
         (&["--robot", "kuka", "--env", "e1", "--algo", "td3"], "kuka"),
-        (&["--robot", "ur3", "--env", "e3", "--algo", "td3"], "e3"),
+        (&["--robot", "ur3", "--env", "e7", "--algo", "td3"], "e7"),
         (&["--robot", "ur3", "--env", "e1", "--algo", "ppo"], "ppo"),
     ];
     for (args, needle) in cases {
@@ -261,8 +261,8 @@ fn every_pretrained_policy_loads_and_reaches_its_targets() {
     println!("{} pretrained policies checked", found.len());
 }
 
-/// `train pairs`: straight-line IK and the shipped UR3 E2 policy on the same E3 pairs; the blind
-/// policy and IK both hit some of the obstacles.
+/// `train pairs`: straight-line IK and the shipped UR3 policies on the same E3 pairs; the blind
+/// E2 policies and IK all hit some of the obstacles, the E3 policies fewer.
 #[test]
 fn pairs_judges_ik_and_policies_on_the_same_obstacles() {
     let (ok, out) = run(&["pairs", "--robot", "ur3", "--episodes", "30", "--json"]);
@@ -277,10 +277,17 @@ fn pairs_judges_ik_and_policies_on_the_same_obstacles() {
             .as_str()
             .is_some_and(|p| p.starts_with("E2 DDPG"))
     }));
+    let ik = rows[0]["metrics"]["collision_rate"].as_f64().expect("rate");
     for r in rows {
         let m = &r["metrics"];
         assert_eq!(m["episodes"], 30);
-        assert!(m["collision_rate"].as_f64().expect("rate") > 0.0, "{r}");
+        let collisions = m["collision_rate"].as_f64().expect("rate");
+        if r["planner"].as_str().is_some_and(|p| p.starts_with("E3")) {
+            // A policy that sees the obstacle hits fewer of them.
+            assert!(collisions < ik, "{r}");
+        } else {
+            assert!(collisions > 0.0, "{r}");
+        }
     }
     let (ok, out) = run(&["pairs", "--robot", "kuka"]);
     assert!(!ok && out.contains("kuka"), "{out}");

@@ -44,6 +44,28 @@ fn a_manifest_resolves_names_defaults_and_roles() {
 }
 
 #[test]
+fn a_measured_entry_is_done_once_its_run_is_trained_and_ships_nothing() {
+    let m =
+        Manifest::parse("[[run]]\nrobot='ur3'\nenv='e3'\nalgo='ddpg'\nsteps=300\nrole='measure'\n")
+            .unwrap();
+    let entry = &m.entries[0];
+    assert_eq!(entry.role, Role::Measure);
+    let root = std::env::temp_dir().join(format!("reachlab-measure-{}", std::process::id()));
+    let dirs = SweepDirs {
+        runs: root.join("runs"),
+        pretrained: root.join("pretrained"),
+    };
+    assert_eq!(status(entry, &dirs), Status::New);
+    let run = dirs.runs.join(entry.run_name());
+    fs::create_dir_all(run.join("model")).unwrap();
+    fs::write(run.join("summary.json"), r#"{"timesteps": 300}"#).unwrap();
+    fs::write(run.join("model/policy.json"), "{}").unwrap();
+    assert_eq!(status(entry, &dirs), Status::Done);
+    assert!(!entry.policy_dir(&dirs.pretrained).exists());
+    fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
 fn a_continuation_names_an_earlier_run_with_fewer_steps() {
     let base = "[[run]]\nrobot='ur3'\nenv='e2'\nalgo='ddpg'\n";
     let ok = format!(
