@@ -228,7 +228,7 @@ pub fn soak(
                 // none in E1 and E2, where the two agree bit for bit).
                 let r = env.compute_reward(&obs.achieved_goal, &obs.desired_goal, Some(&step.info));
                 let penalty = match step.info.cause {
-                    Some(c) if c != env::Cause::TimeLimit => env.spec().failure_penalty as f32,
+                    Some(c) if c != Cause::TimeLimit => env.spec().failure_penalty as f32,
                     _ => 0.0,
                 };
                 let ro = env

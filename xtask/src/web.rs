@@ -299,7 +299,12 @@ fn content_type(path: &Path) -> &'static str {
 
 /// The e2e suite's files: IK mode and the page itself, Policy mode, then the faults the page
 /// survives (GPU loss, panics, bad files and URLs, drops, same origin, offline).
-pub const E2E_FILES: [&str; 3] = ["playground.test.mjs", "policy.test.mjs", "faults.test.mjs"];
+pub const E2E_FILES: [&str; 4] = [
+    "playground.test.mjs",
+    "policy.test.mjs",
+    "faults.test.mjs",
+    "e3.test.mjs",
+];
 
 /// The two e2e runs: the Chromium flags each uses live in `tests/e2e/browser.mjs`.
 pub const E2E_BACKENDS: [&str; 2] = ["webgl2", "webgpu"];

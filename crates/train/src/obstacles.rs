@@ -156,12 +156,16 @@ pub fn judge(
                 None => n,
             })
             .map_or_else(String::new, |n| n.to_uppercase());
+        // `TD3_HER-200K` → `TD3 + HER (200k)`.
+        let (base, variant) = folder
+            .split_once('-')
+            .map_or((folder.as_str(), None), |(b, v)| (b, Some(v.to_lowercase())));
+        let mut name = base.replace("_HER", " + HER");
+        if let Some(v) = variant {
+            name.push_str(&format!(" ({v})"));
+        }
         rows.push(PairRow {
-            label: format!(
-                "{} {}",
-                descriptor.env.as_str().to_uppercase(),
-                folder.replace("_HER", " + HER")
-            ),
+            label: format!("{} {name}", descriptor.env.as_str().to_uppercase()),
             kind,
             dir: Some(shown),
             shipped,

@@ -304,9 +304,10 @@ impl Playground {
     pub fn random_target(&mut self) -> Result<FollowReport, PlaygroundError> {
         let mut task = ReachTask::new(&self.env, 0.04, self.env.max_episode_steps);
         // Only the target is used: any obstacle the rule draws is accepted.
-        task.reset(Some(self.seed.wrapping_add(self.random_draws)), &mut |_| {
-            true
-        })
+        task.reset(
+            Some(self.seed.wrapping_add(self.random_draws)),
+            &mut |_, _| true,
+        )
         .map_err(|e| PlaygroundError::Plan(e.into()))?;
         self.random_draws += 1;
         self.set_target(f64x3(task.target()))
