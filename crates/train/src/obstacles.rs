@@ -159,7 +159,9 @@ pub fn judge(
         // `TD3_HER-200K` → `TD3 + HER (200k)`.
         let (base, variant) = folder
             .split_once('-')
-            .map_or((folder.as_str(), None), |(b, v)| (b, Some(v.to_lowercase())));
+            .map_or((folder.as_str(), None), |(b, v)| {
+                (b, Some(v.to_lowercase()))
+            });
         let mut name = base.replace("_HER", " + HER");
         if let Some(v) = variant {
             name.push_str(&format!(" ({v})"));
