@@ -432,7 +432,8 @@ mod tests {
             Err(PolicyError::Format { .. })
         ));
         // A description asking for a network too large to allocate is refused before it is.
-        let mut huge = meta("deterministic", vec![1 << 20, 1 << 20]);
+        // (16.8 M parameters: over the cap, and countable in a 32-bit usize, as in wasm.)
+        let mut huge = meta("deterministic", vec![1 << 12, 1 << 12]);
         assert!(matches!(
             Policy::from_parts(&serde_json::to_string(&huge).unwrap(), &bytes, &device),
             Err(PolicyError::TooLarge {
