@@ -20,7 +20,12 @@ fn scratch(name: &str) -> PathBuf {
 
 /// A tiny run (Epson LS3 E1 TD3, a checkpoint every 50 steps) of `steps` steps in `dir`.
 fn train(dir: &Path, steps: u64, resume: bool) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_train"));
+    train_with(Path::new(env!("CARGO_BIN_EXE_train")), dir, steps, resume)
+}
+
+/// [`train`] with the binary at `exe`.
+fn train_with(exe: &Path, dir: &Path, steps: u64, resume: bool) -> Command {
+    let mut c = Command::new(exe);
     c.args([
         "--robot",
         "epson_ls3_b401s",
@@ -151,10 +156,19 @@ fn a_read_only_run_directory_is_refused_and_its_checkpoint_survives() {
     let mut immutable = false;
     if can_write(&dir) {
         // Root writes through any mode: run the binary as `nobody` (a real EACCES), or, where
-        // this process may not switch users, make the directory immutable (EPERM).
-        let mut probe = Command::new(env!("CARGO_BIN_EXE_train"));
+        // this process may not switch users, make the directory immutable (EPERM). `nobody`
+        // may not reach the binary where it was built (under root's 0700 home, as in CI), so it
+        // runs a copy in a directory anyone may enter.
+        let bin = scratch("read-only-bin");
+        std::fs::create_dir_all(&bin).unwrap();
+        let exe = bin.join("train");
+        std::fs::copy(env!("CARGO_BIN_EXE_train"), &exe).unwrap();
+        set_mode(&bin, 0o755, 0o755);
+        let mut probe = Command::new(&exe);
         probe.arg("--version").uid(NOBODY).gid(NOBODY);
-        if output(&mut probe).0 {
+        // (A spawn that fails, not only a run, says `nobody` cannot be used.)
+        if probe.output().is_ok_and(|o| o.status.success()) {
+            resume = train_with(&exe, &dir, 300, true);
             resume.uid(NOBODY).gid(NOBODY);
         } else {
             let status = Command::new("chattr").arg("+i").arg(&dir).status();
@@ -191,6 +205,7 @@ fn a_read_only_run_directory_is_refused_and_its_checkpoint_survives() {
     assert!(ok, "the resumed run failed:\n{text}");
     assert_eq!(latest(&dir), "checkpoint-00000300");
     let _ = std::fs::remove_dir_all(&dir);
+    let _ = scratch("read-only-bin");
 }
 
 /// A write that fails mid-run (here a file where the final checkpoint's directory goes, which
