@@ -17,6 +17,20 @@ pub const PAPER_CODE: &str = include_str!("../presets/paper-code.toml");
 /// The preset with the paper's Table A1 values (OpenAI Baselines' HER defaults).
 pub const PAPER_TABLE_A1: &str = include_str!("../presets/paper-table-a1.toml");
 
+/// The most transitions a replay buffer may hold: ten times the paper's (and SB3's) 10^6. The
+/// buffer grows as it fills; at this cap it holds ≈ 2 GB (an E3 transition is ≈ 0.2 kB), more
+/// than a tab's wasm memory (4 GiB of address space) can spare twice, so a larger `buffer_size`
+/// is refused when the configuration is read, not hours into a run.
+pub const MAX_BUFFER_SIZE: usize = 10_000_000;
+/// The most hidden layers `net_arch` may list.
+pub const MAX_NET_DEPTH: usize = 16;
+/// The widest hidden layer `net_arch` may list. (The whole actor must also stay within
+/// [`policy::MAX_ACTOR_PARAMETERS`], so that every trained policy can be loaded again: the
+/// trainer checks that once it knows the observation's size.)
+pub const MAX_NET_WIDTH: usize = 4096;
+/// The most environment steps one run may take (10^9: about four months at E3's ≈ 100 steps/s).
+pub const MAX_TOTAL_TIMESTEPS: u64 = 1_000_000_000;
+
 /// Why a configuration was refused.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
@@ -453,16 +467,35 @@ impl AlgoConfig {
             "must be non-negative",
         )?;
         check(
+            "buffer_size",
+            self.buffer_size <= MAX_BUFFER_SIZE,
+            self.buffer_size,
+            "may be at most MAX_BUFFER_SIZE = 10,000,000 transitions",
+        )?;
+        check(
             "net_arch",
             !self.net_arch.is_empty() && !self.net_arch.contains(&0),
             format!("{:?}", self.net_arch),
             "needs at least one positive width",
         )?;
         check(
+            "net_arch",
+            self.net_arch.len() <= MAX_NET_DEPTH
+                && self.net_arch.iter().all(|&w| w <= MAX_NET_WIDTH),
+            format!("{:?}", self.net_arch),
+            "may have at most MAX_NET_DEPTH = 16 layers of at most MAX_NET_WIDTH = 4096 units",
+        )?;
+        check(
             "total_timesteps",
             self.total_timesteps > 0,
             self.total_timesteps,
             "must be at least 1",
+        )?;
+        check(
+            "total_timesteps",
+            self.total_timesteps <= MAX_TOTAL_TIMESTEPS,
+            self.total_timesteps,
+            "may be at most MAX_TOTAL_TIMESTEPS = 1,000,000,000",
         )?;
         check(
             "adam_epsilon",
@@ -650,6 +683,37 @@ mod tests {
             Value::String("sometimes".into()),
         );
         assert!(AlgoConfig::resolve(PAPER_CODE, Algo::Td3, true, &o).is_err());
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn sizes_past_their_caps_are_refused_before_anything_is_allocated() {
+        let refused = |key: &str, value: Value| {
+            let mut o = Table::new();
+            o.insert(key.into(), value);
+            match AlgoConfig::resolve(PAPER_CODE, Algo::Td3, true, &o) {
+                Err(ConfigError::Invalid { key: k, reason, .. }) => {
+                    assert_eq!(k, key);
+                    reason
+                }
+                other => panic!("{key}: {other:?}"),
+            }
+        };
+        let at_most = |key: &str, cap: i64| {
+            let mut o = Table::new();
+            o.insert(key.into(), Value::Integer(cap));
+            assert!(
+                AlgoConfig::resolve(PAPER_CODE, Algo::Td3, true, &o).is_ok(),
+                "{key} = {cap} is allowed"
+            );
+            assert!(refused(key, Value::Integer(cap + 1)).contains("at most"));
+        };
+        at_most("buffer_size", MAX_BUFFER_SIZE as i64);
+        at_most("total_timesteps", MAX_TOTAL_TIMESTEPS as i64);
+        let widths = |w: Vec<i64>| Value::Array(w.into_iter().map(Value::Integer).collect());
+        let too_wide = vec![MAX_NET_WIDTH as i64 + 1];
+        assert!(refused("net_arch", widths(too_wide)).contains("MAX_NET_WIDTH"));
+        let too_deep = vec![8; MAX_NET_DEPTH + 1];
+        assert!(refused("net_arch", widths(too_deep)).contains("MAX_NET_DEPTH"));
     }
 
     #[wasm_bindgen_test(unsupported = test)]

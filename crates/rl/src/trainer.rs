@@ -10,7 +10,7 @@ use rand::{RngExt, SeedableRng};
 use rand_distr::{Distribution, Normal};
 
 use crate::buffer::{Batch, ReplayBuffer, Transition};
-use crate::config::AlgoConfig;
+use crate::config::{Algo, AlgoConfig, ConfigError};
 use crate::{Agent, Losses, RlError, layout_for};
 
 /// Episodes the rollout statistics average over (SB3's `stats_window_size`).
@@ -118,6 +118,30 @@ impl<E: GoalEnv> Trainer<E> {
         }
         let layout = layout_for(&config, spaces.goal.dim(), spaces.observation.dim());
         let input_dim = layout.input_dim();
+        // Refuse a network the policy loader would refuse, before training it for hours: every
+        // trained actor must load again (`train eval`, the page).
+        let actor = policy::NetworkConfig {
+            kind: match config.algo {
+                Algo::Sac => policy::ActorKind::Gaussian,
+                Algo::Td3 | Algo::Ddpg => policy::ActorKind::Deterministic,
+            },
+            input_dim,
+            action_dim,
+            hidden: config.net_arch.clone(),
+        };
+        let parameters = actor.parameters();
+        if parameters.is_none_or(|p| p > policy::MAX_ACTOR_PARAMETERS) {
+            return Err(ConfigError::Invalid {
+                key: "net_arch",
+                value: format!(
+                    "{:?} ({} actor parameters for {input_dim} inputs)",
+                    config.net_arch,
+                    parameters.map_or("too many".to_owned(), |p| p.to_string())
+                ),
+                reason: "the actor may have at most policy::MAX_ACTOR_PARAMETERS = 4,194,304 parameters",
+            }
+            .into());
+        }
         let rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         let mut net_rng = Xoshiro256PlusPlus::seed_from_u64(episode_seed(seed, u64::MAX));
         let agent = Agent::new(&config, input_dim, action_dim, device, &mut net_rng);

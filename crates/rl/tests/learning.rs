@@ -249,6 +249,28 @@ fn a_nan_loss_stops_before_any_update() {
 }
 
 #[wasm_bindgen_test(unsupported = test)]
+fn an_actor_too_large_to_load_again_is_refused_before_training() {
+    // 3 × 4096 wide: every layer within MAX_NET_WIDTH, but 33.6 M actor parameters, past the
+    // 4.2 M a policy file may hold. Refused before any network is allocated, not after training.
+    let mut config = small(Algo::Td3, false, 1000);
+    config.net_arch = vec![4096; 3];
+    config.validate().expect("each layer is within the caps");
+    match Trainer::new(PointReach::new(), config, 0, &device()) {
+        Err(RlError::Config(rl::ConfigError::Invalid { key, value, reason })) => {
+            assert_eq!(key, "net_arch");
+            assert!(value.contains("actor parameters"), "{value}");
+            assert!(reason.contains("MAX_ACTOR_PARAMETERS"), "{reason}");
+        }
+        Err(e) => panic!("another error: {e}"),
+        Ok(_) => panic!("a network too large to export was accepted"),
+    }
+    // The widest the loader takes is still trained.
+    let mut config = small(Algo::Sac, false, 1000);
+    config.net_arch = vec![1024, 1024, 1024];
+    assert!(Trainer::new(PointReach::new(), config, 0, &device()).is_ok());
+}
+
+#[wasm_bindgen_test(unsupported = test)]
 fn polyak_moves_the_targets_toward_the_online_networks() {
     use burn::module::Module;
     let config = small(Algo::Td3, false, 1000);
