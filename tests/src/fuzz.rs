@@ -197,6 +197,107 @@ fn buffer_target(bytes: &[u8]) {
     }
 }
 
+fn training_config_target(bytes: &[u8]) {
+    // The input is a preset file, a NUL, then a table of overrides (as `--set` and a run's
+    // `[overrides]` give them), resolved for every algorithm, with and without HER.
+    let (preset, overrides) = match bytes.iter().position(|&b| b == 0) {
+        Some(i) => (&bytes[..i], &bytes[i + 1..]),
+        None => (bytes, &[][..]),
+    };
+    let preset = text(preset);
+    let overrides = toml::from_str::<toml::Table>(&text(overrides)).unwrap_or_default();
+    for algo in [rl::Algo::Td3, rl::Algo::Ddpg, rl::Algo::Sac] {
+        for her in [false, true] {
+            let _ = rl::AlgoConfig::resolve(&preset, algo, her, &overrides);
+        }
+    }
+}
+
+/// The presets, each with a table of overrides, as seeds.
+fn training_config_seeds() -> Vec<Vec<u8>> {
+    let overrides = [
+        "",
+        "learning_rate = 0.0003\nbatch_size = 64\nnet_arch = [64, 64]\ntotal_timesteps = 500\n",
+        "buffer_size = 10000000\ngamma = 0.99\ntau = 0.02\nn_sampled_goal = 8\n",
+        "goal_selection_strategy = \"final\"\nent_coef = \"auto\"\npolicy_delay = 3\n",
+    ];
+    [rl::config::PAPER_CODE, rl::config::PAPER_TABLE_A1]
+        .iter()
+        .flat_map(|p| {
+            overrides.iter().map(move |o| {
+                let mut v = p.as_bytes().to_vec();
+                v.push(0);
+                v.extend_from_slice(o.as_bytes());
+                v
+            })
+        })
+        .collect()
+}
+
+/// `train`'s own files (natively: the trainer is no library of the page): a run's settings file
+/// (`--config`), a run's record (`run.toml`, read on every resume), and a sweep's manifest.
+#[cfg(not(target_arch = "wasm32"))]
+mod trainer_files {
+    fn text(bytes: &[u8]) -> String {
+        String::from_utf8_lossy(bytes).into_owned()
+    }
+
+    pub(super) fn settings_target(bytes: &[u8]) {
+        if let Ok(s) = train::settings::RunSettings::from_toml(&text(bytes)) {
+            let _ = s.algo_config();
+            if let Ok(d) = s.descriptor()
+                && let Ok(mut e) = d.build()
+            {
+                let _ = e.reset(Some(1));
+            }
+        }
+    }
+
+    pub(super) fn record_target(bytes: &[u8]) {
+        if let Ok(r) = toml::from_str::<train::run::RunRecord>(&text(bytes)) {
+            let _ = r.resolved.validate();
+            let _ = r.settings.algo_config();
+            let _ = r.settings.descriptor();
+        }
+    }
+
+    pub(super) fn manifest_target(bytes: &[u8]) {
+        if let Ok(m) = train::sweep::Manifest::parse(&text(bytes)) {
+            for e in &m.entries {
+                let _ = e.run_name();
+            }
+        }
+    }
+
+    /// The shipped policies' `run.toml` (every algorithm, every env) and settings files.
+    pub(super) fn record_seeds() -> Vec<Vec<u8>> {
+        crate::RUN_RECORDS
+            .iter()
+            .map(|r| r.as_bytes().to_vec())
+            .collect()
+    }
+
+    pub(super) fn settings_seeds() -> Vec<Vec<u8>> {
+        record_seeds()
+            .iter()
+            .filter_map(|r| {
+                let record: train::run::RunRecord =
+                    toml::from_str(&String::from_utf8_lossy(r)).ok()?;
+                toml::to_string(&record.settings)
+                    .ok()
+                    .map(String::into_bytes)
+            })
+            .collect()
+    }
+
+    pub(super) fn manifest_seeds() -> Vec<Vec<u8>> {
+        vec![
+            crate::ZOO_MANIFEST.as_bytes().to_vec(),
+            b"[defaults]\nsteps = 300\n\n[[run]]\nrobot = \"ur3\"\nenv = \"e3\"\nalgo = \"td3\"\nvariant = \"200k\"\nfrom = \"td3\"\nrole = \"measure\"\n".to_vec(),
+        ]
+    }
+}
+
 /// The shipped policies as seeds: `policy.json`, NUL, weights.
 fn policy_seeds() -> Vec<Vec<u8>> {
     crate::shipped_policies()
@@ -260,7 +361,9 @@ pub fn targets() -> Vec<Target> {
             })
         })
         .collect();
-    vec![
+    // (Extended natively below.)
+    #[allow(unused_mut)]
+    let mut targets = vec![
         Target {
             name: "urdf",
             seeds: robot_seeds(true),
@@ -286,7 +389,49 @@ pub fn targets() -> Vec<Target> {
             seeds: buffer_seeds(),
             run: buffer_target,
         },
-    ]
+        Target {
+            name: "training config",
+            seeds: training_config_seeds(),
+            run: training_config_target,
+        },
+    ];
+    #[cfg(not(target_arch = "wasm32"))]
+    targets.extend([
+        Target {
+            name: "run settings",
+            seeds: trainer_files::settings_seeds(),
+            run: trainer_files::settings_target,
+        },
+        Target {
+            name: "run record",
+            seeds: trainer_files::record_seeds(),
+            run: trainer_files::record_target,
+        },
+        Target {
+            name: "sweep manifest",
+            seeds: trainer_files::manifest_seeds(),
+            run: trainer_files::manifest_target,
+        },
+    ]);
+    targets
+}
+
+/// The longest one input may take (a release build): a slower one is a finding, as a hang is.
+pub const MAX_INPUT_SECONDS: f64 = 1.0;
+/// The most memory one input may hold allocated at once, beyond what was allocated before it: a
+/// larger peak is a finding (an allocation driven by a count in the input rather than by its
+/// size). Measured by the fuzz command's counting allocator.
+pub const MAX_INPUT_BYTES: usize = 256 << 20;
+
+/// What the long fuzz measures of every input: time, and the peak of allocated bytes.
+#[derive(Debug, Clone, Copy)]
+pub struct Meter {
+    /// Seconds since some fixed moment.
+    pub clock: fn() -> f64,
+    /// Starts a new peak at the bytes allocated now, and returns them.
+    pub reset_peak: fn() -> usize,
+    /// The most bytes allocated at once since the last reset.
+    pub peak: fn() -> usize,
 }
 
 /// What a fuzzing run found.
@@ -296,21 +441,34 @@ pub struct FuzzReport {
     pub executions: u64,
     /// Inputs that panicked, each kept.
     pub crashes: Vec<Vec<u8>>,
-    /// The slowest input's time (s), where a clock is available.
+    /// Inputs that took longer than [`MAX_INPUT_SECONDS`] or allocated more than
+    /// [`MAX_INPUT_BYTES`], each kept with what it took.
+    pub over_budget: Vec<(Vec<u8>, String)>,
+    /// The slowest input's time (s), where a meter is given.
     pub slowest_s: f64,
+    /// The largest peak allocation of one input (bytes), where a meter is given.
+    pub largest_bytes: usize,
 }
 
-/// Runs `target` on `executions` mutants from `seed` (and on every seed itself first).
-pub fn fuzz(target: &Target, executions: u64, seed: u64, clock: Option<fn() -> f64>) -> FuzzReport {
+/// Runs `target` on `executions` mutants from `seed` (and on every seed itself first); with a
+/// `meter`, inputs past [`MAX_INPUT_SECONDS`] or [`MAX_INPUT_BYTES`] are findings too.
+pub fn fuzz(target: &Target, executions: u64, seed: u64, meter: Option<Meter>) -> FuzzReport {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let mut report = FuzzReport::default();
     let one = |input: Vec<u8>, report: &mut FuzzReport| {
-        let t0 = clock.map(|c| c());
+        let start = meter.map(|m| ((m.clock)(), (m.reset_peak)()));
         let ok = catch_unwind(AssertUnwindSafe(|| (target.run)(&input))).is_ok();
-        if let (Some(c), Some(t0)) = (clock, t0) {
-            report.slowest_s = report.slowest_s.max(c() - t0);
-        }
         report.executions += 1;
+        if let (Some(m), Some((t0, base))) = (meter, start) {
+            let seconds = (m.clock)() - t0;
+            let bytes = (m.peak)().saturating_sub(base);
+            report.slowest_s = report.slowest_s.max(seconds);
+            report.largest_bytes = report.largest_bytes.max(bytes);
+            if ok && (seconds > MAX_INPUT_SECONDS || bytes > MAX_INPUT_BYTES) {
+                let took = format!("{seconds:.3} s, {bytes} bytes at most");
+                report.over_budget.push((input.clone(), took));
+            }
+        }
         if !ok {
             report.crashes.push(input);
         }

@@ -19,6 +19,19 @@ pub use robots;
 pub mod fuzz;
 pub mod soak;
 
+/// Shipped policies' run records (`run.toml`: settings, resolved hyperparameters), embedded as
+/// the fuzzer's seeds: every algorithm, HER and not, every environment.
+pub const RUN_RECORDS: &[&str] = &[
+    include_str!("../../pretrained/ur3/e1/td3/run.toml"),
+    include_str!("../../pretrained/ur3/e1/sac_her/run.toml"),
+    include_str!("../../pretrained/ur3/e2/ddpg_her/run.toml"),
+    include_str!("../../pretrained/ur3/e3/td3-200k/run.toml"),
+    include_str!("../../pretrained/abb_irb_120/e3/td3/run.toml"),
+];
+
+/// The zoo's sweep manifest (`pretrained/zoo.toml`), embedded as the fuzzer's seed.
+pub const ZOO_MANIFEST: &str = include_str!("../../pretrained/zoo.toml");
+
 /// The corpus of bad robot files (`tests/bad_robots/`), embedded: `(file name, text)`.
 pub const BAD_ROBOTS: &[(&str, &str)] = &[
     (

@@ -37,10 +37,12 @@ cargo xtask <command>
                   random and adversarial actions and setters on every robot x E1/E2/E3 x the
                   paper's and the safe configuration, invariants checked after every call
                   (default 10^7 steps in all; release build)
-  fuzz [--execs N] [--seed S]
+  fuzz [--execs N] [--seed S] [--target NAME]
                   seeded structure-aware mutants of the real files and the bad-input corpora
                   through every loader (URDF, reach spec, env description + steps,
-                  policy.json + weights, replay buffer); N per target (default 2 x 10^6)
+                  policy.json + weights, replay buffer, training config, run settings, run
+                  record, sweep manifest); N per target (default 2 x 10^6), or per target
+                  whose name contains NAME; each input timed and its allocations counted
   robots [--from FILE] [--out DIR]
                   write robots/<id>/{<id>.urdf, reach.toml} from the paper's robot numbers
                   (default: ../shared/reference/robots.json beside the repository)
