@@ -17,7 +17,12 @@ const FIRST_SEED: u64 = 300_000;
 /// The least success each shipped E3 policy must reach (issue 12).
 const MIN_SUCCESS: f64 = 0.95;
 /// The robots whose E3 policies have shipped; the index must always hold them.
-const REQUIRED: &[&str] = &["ur3", "abb_irb_120", "abb_irb_14000_left"];
+const REQUIRED: &[&str] = &[
+    "ur3",
+    "abb_irb_120",
+    "abb_irb_14000_left",
+    "abb_irb_14000_right",
+];
 
 #[wasm_bindgen_test(unsupported = test)]
 fn shipped_e3_policies_plan_around_the_obstacle() {
