@@ -63,7 +63,11 @@ const TOKENS: &[&str] = &[
 fn mutate_once(rng: &mut Xoshiro256PlusPlus, input: &mut Vec<u8>) {
     let n = input.len();
     let at = |rng: &mut Xoshiro256PlusPlus| if n == 0 { 0 } else { rng.random_range(0..=n) };
-    match rng.random_range(0..8u32) {
+    match rng.random_range(0..12u32) {
+        // Value-level mutations keep the syntax, so the input reaches the checks behind the
+        // parser: a number for another, a quoted string for another of the same file.
+        8 | 9 => replace_number(rng, input),
+        10 => swap_string(rng, input),
         0 if n > 0 => {
             let i = rng.random_range(0..n);
             input[i] ^= 1 << rng.random_range(0..8u32);
@@ -108,10 +112,87 @@ fn mutate_once(rng: &mut Xoshiro256PlusPlus, input: &mut Vec<u8>) {
     }
 }
 
-/// A mutant of one of `seeds`: one to four mutations.
+/// Numbers a value-level mutation writes: edges of every range a loader checks.
+const NUMBERS: &[&str] = &[
+    "0",
+    "-0",
+    "1",
+    "-1",
+    "2",
+    "0.5",
+    "-0.5",
+    "1e-9",
+    "1e308",
+    "-1e308",
+    "1e-320",
+    "nan",
+    "inf",
+    "-inf",
+    "NaN",
+    "3.14159",
+    "100000",
+    "4294967296",
+    "18446744073709551615",
+    "1e10",
+    "7",
+    "-3",
+];
+
+/// Replaces the number nearest after a random position (a run of digits, signs, points and
+/// exponents) by one of [`NUMBERS`].
+fn replace_number(rng: &mut Xoshiro256PlusPlus, input: &mut Vec<u8>) {
+    let n = input.len();
+    if n == 0 {
+        return;
+    }
+    let from = rng.random_range(0..n);
+    let Some(start) = (from..n).find(|&i| input[i].is_ascii_digit()) else {
+        return;
+    };
+    let numeric =
+        |b: u8| b.is_ascii_digit() || matches!(b, b'.' | b'e' | b'E' | b'+' | b'-' | b'_');
+    let mut a = start;
+    while a > 0 && numeric(input[a - 1]) {
+        a -= 1;
+    }
+    let mut b = start;
+    while b < n && numeric(input[b]) {
+        b += 1;
+    }
+    let with = NUMBERS[rng.random_range(0..NUMBERS.len())]
+        .as_bytes()
+        .to_vec();
+    input.splice(a..b, with);
+}
+
+/// Replaces the contents of one quoted string by those of another of the same input (a link
+/// named where a joint is, a robot id where an algorithm is, …).
+fn swap_string(rng: &mut Xoshiro256PlusPlus, input: &mut Vec<u8>) {
+    let quotes: Vec<usize> = (0..input.len()).filter(|&i| input[i] == b'"').collect();
+    let strings: Vec<(usize, usize)> = quotes
+        .chunks_exact(2)
+        .map(|q| (q[0] + 1, q[1]))
+        .filter(|(a, b)| b - a < 200)
+        .collect();
+    if strings.len() < 2 {
+        return;
+    }
+    let (a, b) = strings[rng.random_range(0..strings.len())];
+    let (c, d) = strings[rng.random_range(0..strings.len())];
+    let with = input[c..d].to_vec();
+    input.splice(a..b, with);
+}
+
+/// A mutant of one of `seeds`: one mutation half the time (so that more mutants parse and reach
+/// the checks behind the parser), else two to four.
 pub fn mutant(rng: &mut Xoshiro256PlusPlus, seeds: &[Vec<u8>]) -> Vec<u8> {
     let mut input = seeds[rng.random_range(0..seeds.len())].clone();
-    for _ in 0..rng.random_range(1..=4u32) {
+    let count = if rng.random_bool(0.5) {
+        1
+    } else {
+        rng.random_range(2..=4u32)
+    };
+    for _ in 0..count {
         mutate_once(rng, &mut input);
     }
     input
@@ -123,41 +204,43 @@ pub struct Target {
     pub name: &'static str,
     /// The real files and the bad-input corpus.
     pub seeds: Vec<Vec<u8>>,
-    /// Reads one input; its result is dropped (a value or a typed error both pass).
-    pub run: fn(&[u8]),
+    /// Reads one input: whether it was accepted (a value, run as far as it goes) rather than
+    /// refused with a typed error. Both pass; only a panic (or the budget) fails.
+    pub run: fn(&[u8]) -> bool,
 }
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
-fn urdf_target(bytes: &[u8]) {
-    let _ = kinematics::Robot::from_urdf_str(&text(bytes));
+fn urdf_target(bytes: &[u8]) -> bool {
+    kinematics::Robot::from_urdf_str(&text(bytes)).is_ok()
 }
 
-fn spec_target(bytes: &[u8]) {
-    if let Some((urdf, _)) = robots::builtin_files("ur3") {
-        let _ = robots::RobotPackage::from_strs(urdf, &text(bytes));
-    }
+fn spec_target(bytes: &[u8]) -> bool {
+    robots::builtin_files("ur3")
+        .is_some_and(|(urdf, _)| robots::RobotPackage::from_strs(urdf, &text(bytes)).is_ok())
 }
 
-fn descriptor_target(bytes: &[u8]) {
+fn descriptor_target(bytes: &[u8]) -> bool {
     let Ok(v) = serde_json::from_slice::<serde_json::Value>(bytes) else {
-        return;
+        return false;
     };
     let Ok(d) = env::EnvDescriptor::from_json(&v) else {
-        return;
+        return false;
     };
     let Ok(mut e) = d.build() else {
-        return;
+        return false;
     };
-    if e.reset(Some(1)).is_ok() {
-        for a in [[1.0, 0.0, 0.0], [0.0, -1.0, 0.5], [f32::NAN, 0.0, 0.0]] {
-            if e.step(&a).is_ok_and(|s| s.done()) {
-                break;
-            }
+    if e.reset(Some(1)).is_err() {
+        return false;
+    }
+    for a in [[1.0, 0.0, 0.0], [0.0, -1.0, 0.5], [f32::NAN, 0.0, 0.0]] {
+        if e.step(&a).is_ok_and(|s| s.done()) {
+            break;
         }
     }
+    true
 }
 
 /// The built-in robots' files and the bad-input corpus, as seeds.
@@ -175,7 +258,7 @@ fn robot_seeds(urdf: bool) -> Vec<Vec<u8>> {
     seeds
 }
 
-fn policy_target(bytes: &[u8]) {
+fn policy_target(bytes: &[u8]) -> bool {
     // The input is `policy.json`, a NUL, then the weights (a mutation may move the split).
     let (json, weights) = match bytes.iter().position(|&b| b == 0) {
         Some(i) => (&bytes[..i], &bytes[i + 1..]),
@@ -186,18 +269,22 @@ fn policy_target(bytes: &[u8]) {
         && env.reset(Some(3)).is_ok()
     {
         let _ = eval::rollout(&policy, &mut env);
+        return true;
     }
+    false
 }
 
-fn buffer_target(bytes: &[u8]) {
-    if let Ok(b) = rl::ReplayBuffer::from_bytes(bytes) {
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
-        let mut batch = rl::Batch::default();
-        let _ = b.sample(8, &mut rng, &|_, _| 0.0, &mut batch);
-    }
+fn buffer_target(bytes: &[u8]) -> bool {
+    let Ok(b) = rl::ReplayBuffer::from_bytes(bytes) else {
+        return false;
+    };
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+    let mut batch = rl::Batch::default();
+    let _ = b.sample(8, &mut rng, &|_, _| 0.0, &mut batch);
+    true
 }
 
-fn training_config_target(bytes: &[u8]) {
+fn training_config_target(bytes: &[u8]) -> bool {
     // The input is a preset file, a NUL, then a table of overrides (as `--set` and a run's
     // `[overrides]` give them), resolved for every algorithm, with and without HER.
     let (preset, overrides) = match bytes.iter().position(|&b| b == 0) {
@@ -206,11 +293,13 @@ fn training_config_target(bytes: &[u8]) {
     };
     let preset = text(preset);
     let overrides = toml::from_str::<toml::Table>(&text(overrides)).unwrap_or_default();
+    let mut accepted = false;
     for algo in [rl::Algo::Td3, rl::Algo::Ddpg, rl::Algo::Sac] {
         for her in [false, true] {
-            let _ = rl::AlgoConfig::resolve(&preset, algo, her, &overrides);
+            accepted |= rl::AlgoConfig::resolve(&preset, algo, her, &overrides).is_ok();
         }
     }
+    accepted
 }
 
 /// The presets, each with a table of overrides, as seeds.
@@ -242,31 +331,35 @@ mod trainer_files {
         String::from_utf8_lossy(bytes).into_owned()
     }
 
-    pub(super) fn settings_target(bytes: &[u8]) {
-        if let Ok(s) = train::settings::RunSettings::from_toml(&text(bytes)) {
-            let _ = s.algo_config();
-            if let Ok(d) = s.descriptor()
-                && let Ok(mut e) = d.build()
-            {
-                let _ = e.reset(Some(1));
-            }
+    pub(super) fn settings_target(bytes: &[u8]) -> bool {
+        let Ok(s) = train::settings::RunSettings::from_toml(&text(bytes)) else {
+            return false;
+        };
+        let _ = s.algo_config();
+        if let Ok(d) = s.descriptor()
+            && let Ok(mut e) = d.build()
+        {
+            return e.reset(Some(1)).is_ok();
         }
+        false
     }
 
-    pub(super) fn record_target(bytes: &[u8]) {
-        if let Ok(r) = toml::from_str::<train::run::RunRecord>(&text(bytes)) {
-            let _ = r.resolved.validate();
-            let _ = r.settings.algo_config();
-            let _ = r.settings.descriptor();
-        }
+    pub(super) fn record_target(bytes: &[u8]) -> bool {
+        let Ok(r) = toml::from_str::<train::run::RunRecord>(&text(bytes)) else {
+            return false;
+        };
+        let _ = r.settings.descriptor();
+        r.resolved.validate().is_ok() && r.settings.algo_config().is_ok()
     }
 
-    pub(super) fn manifest_target(bytes: &[u8]) {
-        if let Ok(m) = train::sweep::Manifest::parse(&text(bytes)) {
-            for e in &m.entries {
-                let _ = e.run_name();
-            }
+    pub(super) fn manifest_target(bytes: &[u8]) -> bool {
+        let Ok(m) = train::sweep::Manifest::parse(&text(bytes)) else {
+            return false;
+        };
+        for e in &m.entries {
+            let _ = e.run_name();
         }
+        true
     }
 
     /// The shipped policies' `run.toml` (every algorithm, every env) and settings files.
@@ -439,6 +532,8 @@ pub struct Meter {
 pub struct FuzzReport {
     /// Inputs run.
     pub executions: u64,
+    /// Inputs accepted (a value, not a typed error): how deep the mutants reach.
+    pub accepted: u64,
     /// Inputs that panicked, each kept.
     pub crashes: Vec<Vec<u8>>,
     /// Inputs that took longer than [`MAX_INPUT_SECONDS`] or allocated more than
@@ -457,8 +552,10 @@ pub fn fuzz(target: &Target, executions: u64, seed: u64, meter: Option<Meter>) -
     let mut report = FuzzReport::default();
     let one = |input: Vec<u8>, report: &mut FuzzReport| {
         let start = meter.map(|m| ((m.clock)(), (m.reset_peak)()));
-        let ok = catch_unwind(AssertUnwindSafe(|| (target.run)(&input))).is_ok();
+        let result = catch_unwind(AssertUnwindSafe(|| (target.run)(&input)));
+        let ok = result.is_ok();
         report.executions += 1;
+        report.accepted += u64::from(result.unwrap_or(false));
         if let (Some(m), Some((t0, base))) = (meter, start) {
             let seconds = (m.clock)() - t0;
             let bytes = (m.peak)().saturating_sub(base);

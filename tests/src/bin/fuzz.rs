@@ -106,9 +106,9 @@ fn main() -> ExitCode {
         MAX_INPUT_BYTES >> 20
     );
     println!(
-        "| target | executions | crashes | over budget | slowest input, ms | largest input peak, MiB | s |"
+        "| target | executions | accepted | crashes | over budget | slowest input, ms | largest input peak, MiB | s |"
     );
-    println!("|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|");
     let targets = reachlab_tests::fuzz::targets()
         .into_iter()
         .filter(|t| only.as_deref().is_none_or(|n| t.name.contains(n)));
@@ -116,9 +116,10 @@ fn main() -> ExitCode {
         let start = Instant::now();
         let r = reachlab_tests::fuzz::fuzz(&target, execs, seed, Some(meter));
         println!(
-            "| {} | {} | {} | {} | {:.1} | {:.1} | {:.0} |",
+            "| {} | {} | {:.1} % | {} | {} | {:.1} | {:.1} | {:.0} |",
             target.name,
             r.executions,
+            100.0 * r.accepted as f64 / r.executions.max(1) as f64,
             r.crashes.len(),
             r.over_budget.len(),
             1e3 * r.slowest_s,
