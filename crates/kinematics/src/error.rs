@@ -114,6 +114,36 @@ pub enum RobotError {
         /// Where the shape sits.
         element: String,
     },
+    /// The tip link asked for does not exist.
+    #[error("the tip link `{link}` does not exist")]
+    UnknownTip {
+        /// The link asked for.
+        link: String,
+    },
+    /// The tree has several equally deep leaves: which is the tool must be said.
+    #[error(
+        "the robot branches into several equally deep tips ({candidates:?}): name the tip link"
+    )]
+    AmbiguousTip {
+        /// The candidate tip links.
+        candidates: Vec<String>,
+    },
+    /// The document exceeds a size limit (refused before it is parsed).
+    #[error("the URDF has {found} {what}; at most {max} are read")]
+    TooLarge {
+        /// What was counted.
+        what: &'static str,
+        /// How many.
+        found: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// The document uses a construct that is refused before parsing.
+    #[error("the URDF is refused: {reason}")]
+    Refused {
+        /// Why.
+        reason: &'static str,
+    },
     /// The chain has no movable joint.
     #[error("the robot has no movable joint")]
     NoMovableJoints,

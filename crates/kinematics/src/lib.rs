@@ -25,7 +25,11 @@
 //!   become movable joints; `fixed` joints are folded into the neighbouring transforms.
 //!   `floating`, `planar` and `spherical` are refused with [`RobotError::UnsupportedJointType`].
 //! - The chain must be serial: one root link, no link with two child joints
-//!   ([`RobotError::Branching`]), no loops ([`RobotError::Loop`]).
+//!   ([`RobotError::Branching`]), no loops ([`RobotError::Loop`]). [`Robot::from_urdf_str_with`]
+//!   reads a tree instead: the chain from the root to a named tip or the deepest leaf, links off
+//!   it dropped, `mimic` joints on it held fixed ([`ChainReport`] says what was chosen).
+//! - Documents over [`MAX_URDF_BYTES`], [`MAX_URDF_LINKS`] or [`MAX_XML_DEPTH`], or with a DTD,
+//!   are refused before parsing ([`check_document_size`]).
 //! - `<collision>` and `<visual>` geometry (box, cylinder, capsule, sphere; meshes are kept by
 //!   file name only) is attached to the frame of the link that holds it.
 //! - Ignored: `<inertial>`, `<dynamics>`, `<mimic>`, `<calibration>`, `<safety_controller>`,
@@ -55,6 +59,10 @@ pub use ik::{IkConfig, IkSolution, SlerpMode};
 pub use linalg::{min_singular_value_at_most, singular_values};
 pub use robot::{
     Collider, FrameRef, Geometry, Joint, JointKind, Limits, Link, MAX_DOF, Robot, Visual,
+};
+pub use urdf::{
+    ChainOptions, ChainReport, MAX_URDF_BYTES, MAX_URDF_LINKS, MAX_XML_DEPTH, Tip,
+    check_document_size,
 };
 
 pub use glam;

@@ -293,4 +293,36 @@ impl Robot {
         self.base = base;
         Ok(self)
     }
+
+    /// The same robot with joint `index`'s range replaced (a bounded range for a `continuous`
+    /// joint, say).
+    ///
+    /// # Errors
+    /// [`crate::RobotError::InvalidLimits`] for a non-finite or inverted range, or an index
+    /// beyond the joints (named `#index`).
+    pub fn with_limits(mut self, index: usize, limits: Limits) -> Result<Self, crate::RobotError> {
+        let Some(joint) = self.joints.get_mut(index) else {
+            return Err(crate::RobotError::InvalidLimits {
+                joint: format!("#{index}"),
+                lower: limits.lower,
+                upper: limits.upper,
+            });
+        };
+        if !(limits.lower.is_finite() && limits.upper.is_finite() && limits.lower <= limits.upper) {
+            return Err(crate::RobotError::InvalidLimits {
+                joint: joint.name.clone(),
+                lower: limits.lower,
+                upper: limits.upper,
+            });
+        }
+        joint.limits = limits;
+        Ok(self)
+    }
+
+    /// The same robot with other colliders (boxes fitted to meshes, say), in place of the
+    /// URDF's.
+    pub fn with_colliders(mut self, colliders: Vec<Collider>) -> Self {
+        self.colliders = colliders;
+        self
+    }
 }

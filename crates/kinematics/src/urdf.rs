@@ -14,6 +14,7 @@ impl Robot {
     /// A [`RobotError`] naming the problem: unreadable XML, a missing or repeated link, a loop, a
     /// branching chain, an unsupported joint type, a non-finite number, inverted limits, …
     pub fn from_urdf_str(text: &str) -> Result<Self, RobotError> {
+        check_document_size(text)?;
         let doc = urdf_rs::read_from_string(text).map_err(|e| {
             // urdf-rs reports an unknown joint type as a serde variant error without the joint
             // name; find the offending joint so that the error names it.
@@ -21,7 +22,28 @@ impl Robot {
                 message: e.to_string(),
             })
         })?;
-        from_document(&doc)
+        from_document(&doc, &ChainOptions::default()).map(|(robot, _)| robot)
+    }
+
+    /// Parses a URDF document that may be a tree: the chain runs from the root to the tip that
+    /// `options` names (or the deepest leaf); links off the chain are dropped, `mimic` joints on
+    /// it are held fixed. Also says what it chose.
+    ///
+    /// # Errors
+    /// As [`Robot::from_urdf_str`], plus [`RobotError::UnknownTip`] and
+    /// [`RobotError::AmbiguousTip`]; a document over the size limits of [`check_document_size`]
+    /// is refused before it is parsed.
+    pub fn from_urdf_str_with(
+        text: &str,
+        options: &ChainOptions,
+    ) -> Result<(Self, ChainReport), RobotError> {
+        check_document_size(text)?;
+        let doc = urdf_rs::read_from_string(text).map_err(|e| {
+            unknown_joint_type(text).unwrap_or(RobotError::Urdf {
+                message: e.to_string(),
+            })
+        })?;
+        from_document(&doc, options)
     }
 
     /// Reads and parses a URDF file (native targets only).
@@ -37,6 +59,105 @@ impl Robot {
         })?;
         Self::from_urdf_str(&text)
     }
+}
+
+/// Which link the chain ends at.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub enum Tip {
+    /// The document must be a serial chain (what [`Robot::from_urdf_str`] reads).
+    #[default]
+    Serial,
+    /// The deepest leaf of the tree (refused when several leaves are equally deep).
+    Deepest,
+    /// This link.
+    Named(String),
+}
+
+/// How [`Robot::from_urdf_str_with`] picks the chain of a tree.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct ChainOptions {
+    /// The tip link.
+    pub tip: Tip,
+}
+
+/// What [`Robot::from_urdf_str_with`] chose and changed.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct ChainReport {
+    /// The root link.
+    pub root: String,
+    /// The tip link (the tool frame).
+    pub tip: String,
+    /// The tree branches and the tip was chosen as its deepest leaf.
+    pub tip_chosen: bool,
+    /// Links off the chain (dropped with their geometry).
+    pub dropped_links: Vec<String>,
+    /// `mimic` joints on the chain, held fixed.
+    pub frozen_mimic: Vec<String>,
+    /// `continuous` joints on the chain (unbounded).
+    pub continuous: Vec<String>,
+}
+
+/// The largest URDF text read (bytes).
+pub const MAX_URDF_BYTES: usize = 8 << 20;
+/// The most `<link>` elements read.
+pub const MAX_URDF_LINKS: usize = 1024;
+/// The deepest element nesting read.
+pub const MAX_XML_DEPTH: usize = 64;
+
+/// Refuses, before any XML parser sees it, a document that is too large, has too many links,
+/// nests too deeply or declares a DTD (entity expansion): a URDF needs none of these, and the
+/// parsers below would spend memory on them.
+///
+/// # Errors
+/// [`RobotError::TooLarge`] or [`RobotError::Refused`].
+pub fn check_document_size(text: &str) -> Result<(), RobotError> {
+    if text.len() > MAX_URDF_BYTES {
+        return Err(RobotError::TooLarge {
+            what: "bytes",
+            found: text.len(),
+            max: MAX_URDF_BYTES,
+        });
+    }
+    if text.contains("<!DOCTYPE") || text.contains("<!ENTITY") {
+        return Err(RobotError::Refused {
+            reason: "the document declares a DTD or entities (<!DOCTYPE / <!ENTITY>), which URDF does not use",
+        });
+    }
+    let links = text.matches("<link").count();
+    if links > MAX_URDF_LINKS {
+        return Err(RobotError::TooLarge {
+            what: "links",
+            found: links,
+            max: MAX_URDF_LINKS,
+        });
+    }
+    let bytes = text.as_bytes();
+    let mut depth = 0usize;
+    let mut i = 0usize;
+    while let Some(at) = bytes[i..].iter().position(|&b| b == b'<') {
+        let start = i + at;
+        let rest = &text[start..];
+        if rest.starts_with("<!--") {
+            i = rest.find("-->").map_or(bytes.len(), |e| start + e + 3);
+            continue;
+        }
+        let Some(end) = rest.find('>') else { break };
+        let tag = &rest[..=end];
+        if tag.starts_with("</") {
+            depth = depth.saturating_sub(1);
+        } else if !tag.starts_with("<?") && !tag.starts_with("<!") && !tag.ends_with("/>") {
+            depth += 1;
+            if depth > MAX_XML_DEPTH {
+                return Err(RobotError::TooLarge {
+                    what: "element nesting levels",
+                    found: depth,
+                    max: MAX_XML_DEPTH,
+                });
+            }
+        }
+        i = start + end + 1;
+    }
+    Ok(())
 }
 
 const KNOWN_JOINT_TYPES: [&str; 7] = [
@@ -166,7 +287,10 @@ fn geometry(element: impl Fn() -> String, g: &urdf_rs::Geometry) -> Result<Geome
     })
 }
 
-fn from_document(doc: &urdf_rs::Robot) -> Result<Robot, RobotError> {
+fn from_document(
+    doc: &urdf_rs::Robot,
+    options: &ChainOptions,
+) -> Result<(Robot, ChainReport), RobotError> {
     if doc.links.is_empty() {
         return Err(RobotError::NoLinks);
     }
@@ -238,37 +362,23 @@ fn from_document(doc: &urdf_rs::Robot) -> Result<Robot, RobotError> {
         }
     };
 
-    // Walk the chain from the root.
-    let mut chain_links = vec![root];
-    let mut chain_joints = Vec::new();
-    let mut current = root;
-    loop {
-        match child_joints[current].as_slice() {
-            [] => break,
-            [j] => {
-                let child = link_index[doc.joints[*j].child.link.as_str()];
-                chain_joints.push(*j);
-                chain_links.push(child);
-                current = child;
-            }
-            many => {
-                return Err(RobotError::Branching {
-                    link: doc.links[current].name.clone(),
-                    joints: many.iter().map(|&j| doc.joints[j].name.clone()).collect(),
-                });
-            }
+    let (chain_links, chain_joints, report) = match &options.tip {
+        Tip::Serial => {
+            let (links, joints) = serial_chain(doc, &link_index, &child_joints, root)?;
+            let tip = doc.links[links[links.len() - 1]].name.clone();
+            (
+                links,
+                joints,
+                ChainReport {
+                    root: doc.links[root].name.clone(),
+                    tip,
+                    ..ChainReport::default()
+                },
+            )
         }
-    }
-    if chain_links.len() != doc.links.len() {
-        // Every link has at most one parent and exactly one root exists, so the links the walk
-        // did not reach hang on a cycle of their own.
-        let unreached = (0..doc.links.len())
-            .find(|l| !chain_links.contains(l))
-            .unwrap_or(0);
-        return Err(RobotError::Loop {
-            link: doc.links[unreached].name.clone(),
-        });
-    }
+        tip => tree_chain(doc, &link_index, &parent_joint, &child_joints, root, tip)?,
+    };
+    let mut report = report;
 
     // Materials by name, for visual colours.
     let materials: HashMap<&str, [f64; 4]> = doc
@@ -286,8 +396,16 @@ fn from_document(doc: &urdf_rs::Robot) -> Result<Robot, RobotError> {
     for (position, &j) in chain_joints.iter().enumerate() {
         let joint = &doc.joints[j];
         let origin = pose(|| format!("joint {}", joint.name), &joint.origin)?;
+        let frozen = options.tip != Tip::Serial && joint.mimic.is_some();
         let kind = match joint.joint_type {
             urdf_rs::JointType::Fixed => None,
+            urdf_rs::JointType::Revolute
+            | urdf_rs::JointType::Continuous
+            | urdf_rs::JointType::Prismatic
+                if frozen =>
+            {
+                None
+            }
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
                 Some(JointKind::Revolute)
             }
@@ -300,6 +418,27 @@ fn from_document(doc: &urdf_rs::Robot) -> Result<Robot, RobotError> {
             }
         };
         match kind {
+            None if frozen => {
+                // A mimic joint follows another joint; it is held at its value for the other
+                // joint at zero (its offset, clamped into its limits).
+                let offset = joint.mimic.as_ref().and_then(|m| m.offset).unwrap_or(0.0);
+                let value = if joint.joint_type == urdf_rs::JointType::Continuous {
+                    offset
+                } else {
+                    offset.clamp(joint.limit.lower.min(joint.limit.upper), joint.limit.upper)
+                };
+                check_finite(|| format!("joint {} mimic", joint.name), &[value])?;
+                let axis = DVec3::from_array(joint.axis.xyz.0);
+                let motion = if axis.length() == 0.0 || !axis.is_finite() {
+                    DAffine3::IDENTITY
+                } else if joint.joint_type == urdf_rs::JointType::Prismatic {
+                    DAffine3::from_translation(axis.normalize() * value)
+                } else {
+                    DAffine3::from_axis_angle(axis.normalize(), value)
+                };
+                acc = acc * origin * motion;
+                report.frozen_mimic.push(joint.name.clone());
+            }
             None => {
                 acc *= origin;
             }
@@ -317,6 +456,7 @@ fn from_document(doc: &urdf_rs::Robot) -> Result<Robot, RobotError> {
                     axis.normalize()
                 };
                 let limits = if joint.joint_type == urdf_rs::JointType::Continuous {
+                    report.continuous.push(joint.name.clone());
                     Limits {
                         lower: f64::NEG_INFINITY,
                         upper: f64::INFINITY,
@@ -422,15 +562,148 @@ fn from_document(doc: &urdf_rs::Robot) -> Result<Robot, RobotError> {
         }
     }
 
-    Ok(Robot {
-        name: doc.name.clone(),
-        joints,
-        base,
-        tool,
-        links,
-        colliders,
-        visuals,
-    })
+    Ok((
+        Robot {
+            name: doc.name.clone(),
+            joints,
+            base,
+            tool,
+            links,
+            colliders,
+            visuals,
+        },
+        report,
+    ))
+}
+
+/// The chain of a document that must be serial: every link has at most one child joint.
+fn serial_chain(
+    doc: &urdf_rs::Robot,
+    link_index: &HashMap<&str, usize>,
+    child_joints: &[Vec<usize>],
+    root: usize,
+) -> Result<(Vec<usize>, Vec<usize>), RobotError> {
+    let mut chain_links = vec![root];
+    let mut chain_joints = Vec::new();
+    let mut current = root;
+    loop {
+        match child_joints[current].as_slice() {
+            [] => break,
+            [j] => {
+                let child = link_index[doc.joints[*j].child.link.as_str()];
+                chain_joints.push(*j);
+                chain_links.push(child);
+                current = child;
+            }
+            many => {
+                return Err(RobotError::Branching {
+                    link: doc.links[current].name.clone(),
+                    joints: many.iter().map(|&j| doc.joints[j].name.clone()).collect(),
+                });
+            }
+        }
+    }
+    if chain_links.len() != doc.links.len() {
+        // Every link has at most one parent and exactly one root exists, so the links the walk
+        // did not reach hang on a cycle of their own.
+        let unreached = (0..doc.links.len())
+            .find(|l| !chain_links.contains(l))
+            .unwrap_or(0);
+        return Err(RobotError::Loop {
+            link: doc.links[unreached].name.clone(),
+        });
+    }
+    Ok((chain_links, chain_joints))
+}
+
+/// The chain from the root to a tip link of a tree: the named one, or the deepest leaf.
+fn tree_chain(
+    doc: &urdf_rs::Robot,
+    link_index: &HashMap<&str, usize>,
+    parent_joint: &[Option<usize>],
+    child_joints: &[Vec<usize>],
+    root: usize,
+    tip: &Tip,
+) -> Result<(Vec<usize>, Vec<usize>, ChainReport), RobotError> {
+    // Depth of every link reachable from the root (iteratively: no recursion on input depth).
+    let n = doc.links.len();
+    let mut depth: Vec<Option<usize>> = vec![None; n];
+    depth[root] = Some(0);
+    let mut stack = vec![root];
+    let mut reached = 1usize;
+    while let Some(l) = stack.pop() {
+        let d = depth[l].unwrap_or(0);
+        for &j in &child_joints[l] {
+            let child = link_index[doc.joints[j].child.link.as_str()];
+            if depth[child].is_none() {
+                depth[child] = Some(d + 1);
+                reached += 1;
+                stack.push(child);
+            }
+        }
+    }
+    if reached != n {
+        let unreached = depth.iter().position(Option::is_none).unwrap_or(0);
+        return Err(RobotError::Loop {
+            link: doc.links[unreached].name.clone(),
+        });
+    }
+    let leaves: Vec<usize> = (0..n).filter(|&l| child_joints[l].is_empty()).collect();
+    let branching = leaves.len() > 1;
+    let (tip_link, chosen) = match tip {
+        Tip::Named(name) => {
+            let &l = link_index
+                .get(name.as_str())
+                .ok_or_else(|| RobotError::UnknownTip { link: name.clone() })?;
+            (l, false)
+        }
+        _ => {
+            let max = leaves
+                .iter()
+                .map(|&l| depth[l].unwrap_or(0))
+                .max()
+                .unwrap_or(0);
+            let deepest: Vec<usize> = leaves
+                .iter()
+                .copied()
+                .filter(|&l| depth[l] == Some(max))
+                .collect();
+            match deepest.as_slice() {
+                [one] => (*one, branching),
+                many => {
+                    return Err(RobotError::AmbiguousTip {
+                        candidates: many.iter().map(|&l| doc.links[l].name.clone()).collect(),
+                    });
+                }
+            }
+        }
+    };
+    let mut chain_links = vec![tip_link];
+    let mut chain_joints = Vec::new();
+    let mut current = tip_link;
+    while let Some(j) = parent_joint[current] {
+        chain_joints.push(j);
+        current = link_index[doc.joints[j].parent.link.as_str()];
+        chain_links.push(current);
+    }
+    chain_links.reverse();
+    chain_joints.reverse();
+    let mut dropped: Vec<String> = (0..n)
+        .filter(|l| !chain_links.contains(l))
+        .map(|l| doc.links[l].name.clone())
+        .collect();
+    dropped.sort();
+    Ok((
+        chain_links,
+        chain_joints,
+        ChainReport {
+            root: doc.links[root].name.clone(),
+            tip: doc.links[tip_link].name.clone(),
+            tip_chosen: chosen,
+            dropped_links: dropped,
+            ..ChainReport::default()
+        },
+    ))
 }
 
 #[cfg(test)]

@@ -15,6 +15,7 @@
 //! # Ok::<(), robots::SpecError>(())
 //! ```
 
+pub mod derive;
 mod spec;
 
 pub use geometry::{Aabb, Obstacle};
@@ -37,7 +38,7 @@ impl RobotPackage {
     /// # Errors
     /// [`SpecError::Robot`] for a bad URDF, another [`SpecError`] for a bad spec.
     pub fn from_strs(urdf: &str, spec_toml: &str) -> Result<Self, SpecError> {
-        let robot = Robot::from_urdf_str(urdf)?;
+        let robot = spec::robot_for_spec(urdf, spec_toml)?;
         let (spec, base) = ReachSpec::from_toml(spec_toml, &robot)?;
         let robot = match base {
             Some(base) => robot.with_base(base)?,

@@ -317,7 +317,7 @@ impl ReachSpec {
         // Every top-level table but `[collision]` is an environment, named by its key.
         let env_keys: Vec<String> = table
             .iter()
-            .filter(|(k, v)| v.is_table() && k.as_str() != "collision")
+            .filter(|(k, v)| v.is_table() && !NON_ENV_TABLES.contains(&k.as_str()))
             .map(|(k, _)| k.clone())
             .collect();
         let mut raw_envs = Vec::with_capacity(env_keys.len());
@@ -380,6 +380,9 @@ impl ReachSpec {
     }
 }
 
+/// Top-level tables that are not environments.
+const NON_ENV_TABLES: [&str; 2] = ["collision", "chain"];
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSpec {
@@ -390,6 +393,12 @@ struct RawSpec {
     base_transform: Option<Vec<Vec<f64>>>,
     #[serde(default)]
     collision: RawCollision,
+    #[serde(default)]
+    #[expect(
+        dead_code,
+        reason = "read by `robot_for_spec`; declared so that unknown keys are refused"
+    )]
+    chain: Option<RawChain>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -397,6 +406,147 @@ struct RawSpec {
 struct RawCollision {
     #[serde(default)]
     self_pairs: Vec<[String; 2]>,
+    #[serde(default)]
+    #[expect(
+        dead_code,
+        reason = "read by `robot_for_spec`; declared so that unknown keys are refused"
+    )]
+    boxes: Option<Vec<RawBoxCollider>>,
+}
+
+/// `[chain]`: how a URDF tree becomes the chain (a derived spec writes it).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawChain {
+    /// The tip link (the deepest leaf when absent).
+    #[serde(default)]
+    tip: Option<String>,
+    /// Ranges replacing the URDF's (bounded ranges for `continuous` joints).
+    #[serde(default)]
+    limits: BTreeMap<String, [f64; 2]>,
+}
+
+/// `[[collision.boxes]]`: a box collider in a link's frame, replacing the URDF's geometry.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBoxCollider {
+    name: String,
+    link: String,
+    centre: [f64; 3],
+    rpy: [f64; 3],
+    size: [f64; 3],
+}
+
+/// Builds the robot a spec describes from its URDF: a spec with a `[chain]` table reads the
+/// URDF as a tree (the chain to its tip) and bounds the joints it lists; one with
+/// `[[collision.boxes]]` replaces the URDF's colliders by those boxes. A spec with neither
+/// reads the URDF as [`Robot::from_urdf_str`] does.
+pub(crate) fn robot_for_spec(urdf: &str, text: &str) -> Result<Robot, SpecError> {
+    let table: toml::Table = toml::from_str(text).map_err(|e| SpecError::Toml {
+        message: e.to_string(),
+    })?;
+    let chain: Option<RawChain> = match table.get("chain") {
+        None => None,
+        Some(v) => Some(
+            v.clone()
+                .try_into()
+                .map_err(|e: toml::de::Error| SpecError::Toml {
+                    message: format!("[chain]: {e}"),
+                })?,
+        ),
+    };
+    let boxes: Option<Vec<RawBoxCollider>> = match table
+        .get("collision")
+        .and_then(|c| c.get("boxes"))
+    {
+        None => None,
+        Some(v) => Some(
+            v.clone()
+                .try_into()
+                .map_err(|e: toml::de::Error| SpecError::Toml {
+                    message: format!("[[collision.boxes]]: {e}"),
+                })?,
+        ),
+    };
+    let mut robot = match &chain {
+        None => Robot::from_urdf_str(urdf)?,
+        Some(chain) => {
+            let tip = match &chain.tip {
+                Some(name) => kinematics::Tip::Named(name.clone()),
+                None => kinematics::Tip::Deepest,
+            };
+            Robot::from_urdf_str_with(urdf, &kinematics::ChainOptions { tip })?.0
+        }
+    };
+    if let Some(chain) = &chain {
+        for (joint, [lower, upper]) in &chain.limits {
+            let index = robot
+                .joint_index(joint)
+                .ok_or_else(|| SpecError::InvalidValue {
+                    field: format!("chain.limits.{joint}"),
+                    reason: "names a joint the chain does not have",
+                })?;
+            robot = robot.with_limits(
+                index,
+                kinematics::Limits {
+                    lower: *lower,
+                    upper: *upper,
+                },
+            )?;
+        }
+    }
+    if let Some(boxes) = boxes {
+        let mut colliders = Vec::with_capacity(boxes.len());
+        for b in &boxes {
+            let field = || format!("collision.boxes `{}`", b.name);
+            finite(field, &b.centre)?;
+            finite(field, &b.rpy)?;
+            finite(field, &b.size)?;
+            if b.size.iter().any(|&s| s <= 0.0) {
+                return Err(SpecError::InvalidValue {
+                    field: field(),
+                    reason: "size must be positive",
+                });
+            }
+            if colliders
+                .iter()
+                .any(|c: &kinematics::Collider| c.name == b.name)
+            {
+                return Err(SpecError::InvalidValue {
+                    field: field(),
+                    reason: "two boxes share a name",
+                });
+            }
+            let link = robot
+                .links()
+                .iter()
+                .find(|l| l.name == b.link)
+                .ok_or_else(|| SpecError::InvalidValue {
+                    field: field(),
+                    reason: "names a link the chain does not have",
+                })?;
+            let local = DAffine3 {
+                matrix3: rotation_from_rpy(b.rpy),
+                translation: DVec3::from_array(b.centre),
+            };
+            colliders.push(kinematics::Collider {
+                name: b.name.clone(),
+                link: b.link.clone(),
+                frame: link.frame,
+                offset: link.offset * local,
+                geometry: kinematics::Geometry::Box {
+                    size: DVec3::from_array(b.size),
+                },
+            });
+        }
+        robot = robot.with_colliders(colliders);
+    }
+    Ok(robot)
+}
+
+/// URDF `rpy`: R = Rz(yaw) · Ry(pitch) · Rx(roll).
+pub(crate) fn rotation_from_rpy(rpy: [f64; 3]) -> DMat3 {
+    DMat3::from_rotation_z(rpy[2]) * DMat3::from_rotation_y(rpy[1]) * DMat3::from_rotation_x(rpy[0])
 }
 
 #[derive(Debug, Deserialize)]
