@@ -1100,12 +1100,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_six_robots_derive() {
-        for id in crate::BUILTIN {
-            let (urdf, _) = crate::builtin_files(id).unwrap();
-            let t = std::time::Instant::now();
-            let d = derive(urdf, &mut |_| None, &DeriveOptions::default()).unwrap();
-            println!("== {id} ({:.2} s)\n{}", t.elapsed().as_secs_f64(), d.report);
-        }
+    fn mesh_paths_are_tried_inside_and_beside_the_package() {
+        assert_eq!(
+            mesh_candidates("package://arm/meshes/a.stl"),
+            ["meshes/a.stl", "arm/meshes/a.stl"]
+        );
+        assert_eq!(mesh_candidates("file:///x/a.obj"), ["/x/a.obj"]);
+        assert_eq!(mesh_candidates("a.obj"), ["a.obj"]);
     }
 }
