@@ -136,11 +136,8 @@ mod tests {
 
     #[test]
     fn an_axis_aligned_set_keeps_the_frame() {
-        let points = [
-            DVec3::ZERO,
-            DVec3::new(1.0, 2.0, 3.0),
-            DVec3::new(0.5, 0.2, 0.1),
-        ];
+        let size = DVec3::new(1.0, 2.0, 3.0);
+        let points = corners(&DAffine3::from_translation(size * 0.5), size);
         let obb = fit(&points);
         assert_eq!(obb.pose.matrix3, DMat3::IDENTITY);
         assert_eq!(obb.size, DVec3::new(1.0, 2.0, 3.0));
