@@ -93,8 +93,26 @@ pub fn load_policy(
     weights: &[u8],
     device: &Device,
 ) -> Result<(Policy, ReachEnv), EvalError> {
+    load_policy_with(json, weights, device, None)
+}
+
+/// [`load_policy`] for a robot that is not built in: the environment is rebuilt for `package`
+/// (which must be the robot the policy names); `None` is [`load_policy`].
+///
+/// # Errors
+/// As [`load_policy`], and a package of another robot.
+pub fn load_policy_with(
+    json: &str,
+    weights: &[u8],
+    device: &Device,
+    package: Option<robots::RobotPackage>,
+) -> Result<(Policy, ReachEnv), EvalError> {
     let policy = Policy::from_parts(json, weights, device)?;
-    let env = descriptor_of(&policy)?.build()?;
+    let descriptor = descriptor_of(&policy)?;
+    let env = match package {
+        Some(package) => descriptor.build_with(package)?,
+        None => descriptor.build()?,
+    };
     check_fits(&policy, &env)?;
     Ok((policy, env))
 }

@@ -61,14 +61,16 @@ pub fn load(dir: &Path) -> Result<(Policy, ReachEnv, RunSettings)> {
     }
     let weights_path = pdir.join(&meta.weights);
     let weights = read_capped(&weights_path, MAX_POLICY_FILE_BYTES)?;
-    let (policy, env) = eval::load_policy(&json, &weights, &Device::flex()).map_err(|e| {
-        // Name the file the problem is in: the weights, or the description.
-        let file = match &e {
-            eval::EvalError::Policy(policy::PolicyError::Weights { .. }) => &weights_path,
-            _ => &json_path,
-        };
-        anyhow::anyhow!("{}: {e}", file.display())
-    })?;
+    let custom = crate::custom::from_dir(&pdir)?.map(|r| r.package);
+    let (policy, env) =
+        eval::load_policy_with(&json, &weights, &Device::flex(), custom).map_err(|e| {
+            // Name the file the problem is in: the weights, or the description.
+            let file = match &e {
+                eval::EvalError::Policy(policy::PolicyError::Weights { .. }) => &weights_path,
+                _ => &json_path,
+            };
+            anyhow::anyhow!("{}: {e}", file.display())
+        })?;
     let descriptor = eval::descriptor_of(&policy)?;
     let settings = RunSettings::from_descriptor(&descriptor, &policy.meta().algo);
     Ok((policy, env, settings))

@@ -2,6 +2,7 @@
 //! with its run directory, the paper's evaluation recipe, export to `pretrained/`, plots.
 
 pub mod bench;
+pub mod custom;
 pub mod evaluate;
 pub mod metrics;
 pub mod obstacles;
@@ -95,6 +96,10 @@ pub fn export(
     let rows = metrics::read_log(&run_dir.join("progress.csv"))?;
     let log = metrics::log_metrics(&rows, metrics::threshold(&settings.env));
     fs::create_dir_all(out)?;
+    // A custom robot travels with its policy: its URDF and spec in `robot/`.
+    if let Some(robot) = custom::from_dir(run_dir)? {
+        robot.save(out)?;
+    }
     let algo = settings.algo_name();
     let mut meta = policy.meta().clone();
     meta.evaluation = serde_json::json!({

@@ -41,6 +41,13 @@ struct TrainArgs {
     /// abb_irb_14000_right, epson_ls3_b401s.
     #[arg(long)]
     robot: Option<String>,
+    /// A robot of your own: its URDF (with a reach.toml beside it, or one is derived; the run
+    /// keeps both in its robot/ folder). Replaces --robot.
+    #[arg(long, conflicts_with = "robot")]
+    urdf: Option<PathBuf>,
+    /// With --urdf: the tip link, for a URDF tree (default: the deepest leaf).
+    #[arg(long, requires = "urdf")]
+    tip: Option<String>,
     /// e1 (no obstacle), e2 (a fixed obstacle, unobserved) or e3 (an observed obstacle drawn per episode).
     #[arg(long)]
     env: Option<String>,
@@ -201,6 +208,24 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Derive a reach spec from a URDF (chain, colliders, self-collision pairs, home, boxes, E2
+    /// obstacle): writes reach.toml beside it (or to --out) and prints the report.
+    Derive {
+        /// The URDF (meshes are read relative to its folder; `package://` too).
+        urdf: PathBuf,
+        /// Output file (default: reach.toml beside the URDF).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The tip link (default: the deepest leaf).
+        #[arg(long)]
+        tip: Option<String>,
+        /// Seed of the samples.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Overwrite an existing file.
+        #[arg(long)]
+        force: bool,
+    },
     /// Success-rate curve of a run as SVG (the paper's curve overlaid when available).
     Plot {
         /// The run directory.
@@ -223,7 +248,11 @@ fn settings_from(args: &TrainArgs) -> Result<RunSettings> {
         )
         .with_context(|| format!("in {}", path.display()))?,
         None => {
-            let (Some(robot), Some(env), Some(algo)) = (&args.robot, &args.env, &args.algo) else {
+            let robot = args
+                .robot
+                .clone()
+                .or_else(|| args.urdf.as_ref().map(|_| String::new()));
+            let (Some(robot), Some(env), Some(algo)) = (&robot, &args.env, &args.algo) else {
                 bail!("give --robot, --env and --algo (or --config FILE); see --help");
             };
             RunSettings::new(robot, env, algo)
@@ -261,7 +290,7 @@ fn settings_from(args: &TrainArgs) -> Result<RunSettings> {
             .unwrap_or_else(|| toml::Value::String(value.to_owned()));
         s.overrides.insert(key.trim().to_owned(), value);
     }
-    if robots::builtin_files(&s.robot).is_none() {
+    if args.urdf.is_none() && robots::builtin_files(&s.robot).is_none() {
         bail!(
             "unknown robot `{}` (known: {})",
             s.robot,
@@ -269,6 +298,11 @@ fn settings_from(args: &TrainArgs) -> Result<RunSettings> {
         );
     }
     // Validate everything before touching the disk.
+    if args.urdf.is_some() {
+        // The robot's own spec is checked when it is loaded (the id comes from it).
+        s.algo_config()?;
+        return Ok(s);
+    }
     s.algo_config()?;
     s.reach_config()?;
     Ok(s)
@@ -349,7 +383,17 @@ fn main() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
         None => {
-            let settings = settings_from(&cli.train)?;
+            let mut settings = settings_from(&cli.train)?;
+            let robot = match &cli.train.urdf {
+                Some(urdf) => {
+                    let robot =
+                        train::custom::from_urdf(urdf, cli.train.tip.clone(), cli.train.quiet)?;
+                    settings.robot.clone_from(&robot.package.spec.id);
+                    settings.reach_config()?;
+                    Some(robot)
+                }
+                None => None,
+            };
             let dir = cli
                 .train
                 .run_dir
@@ -359,6 +403,7 @@ fn main() -> Result<()> {
                 &settings,
                 &dir,
                 &TrainOptions {
+                    robot,
                     resume: cli.train.resume,
                     force: cli.train.force,
                     checkpoint_every: cli.train.checkpoint_every.max(1),
@@ -447,6 +492,33 @@ fn main() -> Result<()> {
             );
         }
         Some(Command::Bench { quick }) => train::bench::run(quick)?,
+        Some(Command::Derive {
+            urdf,
+            out,
+            tip,
+            seed,
+            force,
+        }) => {
+            let out = out.unwrap_or_else(|| urdf.with_file_name("reach.toml"));
+            if out.exists() && !force {
+                bail!("{} exists: pass --force to overwrite it", out.display());
+            }
+            let start = std::time::Instant::now();
+            let derived = robots::derive::from_urdf_file(
+                &urdf,
+                &robots::derive::DeriveOptions {
+                    tip,
+                    seed,
+                    ..robots::derive::DeriveOptions::default()
+                },
+            )
+            .with_context(|| format!("deriving a reach spec for {}", urdf.display()))?;
+            let seconds = start.elapsed().as_secs_f64();
+            std::fs::write(&out, &derived.toml)
+                .with_context(|| format!("writing {}", out.display()))?;
+            print!("{}", derived.report);
+            println!("derived in {seconds:.2} s; wrote {}", out.display());
+        }
         Some(Command::Sweep {
             manifest,
             jobs,

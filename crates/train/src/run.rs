@@ -53,6 +53,9 @@ pub struct TrainOptions {
     pub checkpoint_every: u64,
     /// No progress bar.
     pub quiet: bool,
+    /// A robot that is not built in (kept in the run's `robot/` folder; a resumed run reads it
+    /// from there when this is `None`).
+    pub robot: Option<crate::custom::CustomRobot>,
 }
 
 /// The outcome of a run.
@@ -413,7 +416,14 @@ fn csv_row(
 pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Result<RunSummary> {
     let algo_config = settings.algo_config()?;
     let reach_config = settings.reach_config()?;
-    let env = ReachEnv::builtin(&settings.robot, reach_config)?;
+    let custom = match &options.robot {
+        Some(robot) => Some(robot.clone()),
+        None => crate::custom::from_dir(dir)?,
+    };
+    let env = match &custom {
+        Some(robot) => ReachEnv::new(robot.package.clone(), reach_config)?,
+        None => ReachEnv::builtin(&settings.robot, reach_config)?,
+    };
     debug_assert_eq!(env.descriptor().robot, settings.descriptor()?.robot);
     let record = RunRecord {
         settings: settings.clone(),
@@ -470,6 +480,9 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
             fs::remove_dir_all(dir).with_context(|| format!("clearing {}", dir.display()))?;
         }
         fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        if let Some(robot) = &custom {
+            robot.save(dir)?;
+        }
         write_atomic(&record_path, toml::to_string_pretty(&record)?.as_bytes())?;
         write_atomic(
             &dir.join("progress.csv"),

@@ -435,6 +435,7 @@ pub fn run_index(manifest: &Manifest, index: usize, dirs: &SweepDirs, quiet: boo
                     force: !resume && base_dir.join("run.toml").is_file(),
                     checkpoint_every: 10_000,
                     quiet,
+                    robot: None,
                 },
             )?;
         }
@@ -458,6 +459,7 @@ pub fn run_index(manifest: &Manifest, index: usize, dirs: &SweepDirs, quiet: boo
                 force: !resume && dir.join("run.toml").is_file(),
                 checkpoint_every: 10_000,
                 quiet,
+                robot: None,
             },
         )?;
     }
