@@ -9,7 +9,7 @@ mod web;
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Result, bail};
+use anyhow::{Context as _, Result, bail};
 
 const HELP: &str = "\
 cargo xtask <command>
@@ -44,6 +44,10 @@ cargo xtask <command>
   robots [--from FILE] [--out DIR]
                   write robots/<id>/{<id>.urdf, reach.toml} from the paper's robot numbers
                   (default: ../shared/reference/robots.json beside the repository)
+  robots --derive URDF [--out FILE] [--tip LINK] [--seed S] [--force]
+                  derive a reach spec from a URDF alone (chain, colliders, self-collision
+                  pairs, home, boxes, E2 obstacle): writes reach.toml beside it (or FILE) and
+                  prints the report (runs `cargo run -p train -- derive`)
   help            this text
 ";
 
@@ -85,6 +89,25 @@ fn main() -> Result<()> {
         return Ok(());
     };
     match command.as_str() {
+        "robots" if args.iter().any(|a| a == "--derive") => {
+            // Derivation lives in the robots crate; xtask stays free of our crates and asks
+            // the trainer's CLI, which has it.
+            let rest: Vec<&String> = args[1..].iter().filter(|a| *a != "--derive").collect();
+            // Paths stay relative to where the command was run.
+            let manifest = root().join("Cargo.toml");
+            let status = std::process::Command::new("cargo")
+                .arg("run")
+                .arg("--manifest-path")
+                .arg(&manifest)
+                .args(["-q", "-p", "train", "--", "derive"])
+                .args(rest)
+                .status()
+                .context("running cargo")?;
+            if !status.success() {
+                bail!("deriving failed ({status})");
+            }
+            Ok(())
+        }
         "robots" => {
             let mut from = root().join("../shared/reference/robots.json");
             let mut out = root().join("robots");
