@@ -421,3 +421,96 @@ fn hostile_documents_are_refused_before_parsing() {
     let ms = web_time_now() - start;
     assert!(ms < 2000.0, "refusing took {ms:.0} ms");
 }
+
+/// Success rate and mean final distance to the target of the trainer's current actor,
+/// deterministic, over `episodes` seeded targets.
+#[cfg(not(target_arch = "wasm32"))]
+fn success_of(trainer: &rl::Trainer<env::ReachEnv>, episodes: u64) -> (f64, f64) {
+    use gym::StepInfo as _;
+    use rand::SeedableRng as _;
+    let mut env = trainer.env().clone();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(0);
+    let mut successes = 0;
+    let mut distance = 0.0;
+    for k in 0..episodes {
+        let (mut obs, _) = env.reset(Some(50_000 + k)).unwrap();
+        loop {
+            let mut flat = Vec::new();
+            trainer.layout().write(&obs, &mut flat);
+            let action = trainer.agent().act(&flat, true, &mut rng).unwrap();
+            let step = env.step(&action).unwrap();
+            if step.done() {
+                let gap: f32 = (0..3)
+                    .map(|i| (step.obs.achieved_goal[i] - step.obs.desired_goal[i]).powi(2))
+                    .sum();
+                distance += f64::from(gap.sqrt());
+                if step.info.is_success() {
+                    successes += 1;
+                }
+                break;
+            }
+            obs = step.obs;
+        }
+    }
+    (
+        successes as f64 / episodes as f64,
+        distance / episodes as f64,
+    )
+}
+
+/// A short E1 run on each trainable test robot improves the success rate over the untrained
+/// actor (native only: thousands of training steps). The planar arm is not trained: the env
+/// commands 3-D tool moves holding the home orientation, and a planar arm's tool cannot leave
+/// its plane, so every command off the plane fails IK.
+#[cfg(not(target_arch = "wasm32"))]
+#[test]
+fn a_short_e1_run_improves_on_the_untrained_policy() {
+    use toml::{Table, Value};
+    let panda = DeriveOptions {
+        tip: Some("panda_hand_tcp".into()),
+        ..DeriveOptions::default()
+    };
+    let robots = [
+        (
+            "mesh_arm",
+            derive(MESH_ARM, &mut meshes(&MESHES), &DeriveOptions::default()).unwrap(),
+        ),
+        ("panda", derive(PANDA, &mut no_meshes, &panda).unwrap()),
+    ];
+    for (label, d) in robots {
+        let env =
+            env::ReachEnv::new(d.package, env::ReachConfig::paper(robots::EnvId::E1)).unwrap();
+        let mut o = Table::new();
+        o.insert(
+            "net_arch".into(),
+            Value::Array(vec![Value::Integer(64), Value::Integer(64)]),
+        );
+        o.insert("batch_size".into(), Value::Integer(64));
+        o.insert("learning_starts".into(), Value::Integer(300));
+        o.insert("total_timesteps".into(), Value::Integer(3000));
+        let config =
+            rl::AlgoConfig::resolve(rl::config::PAPER_CODE, rl::Algo::Td3, true, &o).unwrap();
+        let device = burn::tensor::Device::flex().autodiff();
+        let mut trainer = rl::Trainer::new(env, config, 1, &device).unwrap();
+        let before = success_of(&trainer, 40);
+        let start = web_time_now();
+        trainer.learn(3000, |_, _| true).unwrap();
+        let after = success_of(&trainer, 40);
+        println!(
+            "{label}: E1 success {:.3} untrained -> {:.3}, final distance {:.3} -> {:.3} m after 3000 TD3+HER steps ({:.0} s)",
+            before.0,
+            after.0,
+            before.1,
+            after.1,
+            (web_time_now() - start) / 1e3
+        );
+        assert!(
+            after.0 > before.0,
+            "{label}: success {before:?} -> {after:?}"
+        );
+        assert!(
+            after.1 < before.1,
+            "{label}: distance {before:?} -> {after:?}"
+        );
+    }
+}
