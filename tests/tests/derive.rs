@@ -458,14 +458,15 @@ fn success_of(trainer: &rl::Trainer<env::ReachEnv>, episodes: u64) -> (f64, f64)
     )
 }
 
-/// A short E1 run on each trainable test robot improves the success rate over the untrained
-/// actor (native only: thousands of training steps). The planar arm is not trained: the env
+/// A short E1 run (30,000 steps of small networks, ≈ 40 s) on each trainable test robot reaches
+/// half its targets or more, from none untrained (native only). The planar arm is not trained: the env
 /// commands 3-D tool moves holding the home orientation, and a planar arm's tool cannot leave
 /// its plane, so every command off the plane fails IK.
 #[cfg(not(target_arch = "wasm32"))]
 #[test]
 fn a_short_e1_run_improves_on_the_untrained_policy() {
     use toml::{Table, Value};
+    const STEPS: u64 = 30_000;
     let panda = DeriveOptions {
         tip: Some("panda_hand_tcp".into()),
         ..DeriveOptions::default()
@@ -487,25 +488,28 @@ fn a_short_e1_run_improves_on_the_untrained_policy() {
         );
         o.insert("batch_size".into(), Value::Integer(64));
         o.insert("learning_starts".into(), Value::Integer(300));
-        o.insert("total_timesteps".into(), Value::Integer(3000));
+        o.insert("total_timesteps".into(), Value::Integer(STEPS as i64));
         let config =
             rl::AlgoConfig::resolve(rl::config::PAPER_CODE, rl::Algo::Td3, true, &o).unwrap();
         let device = burn::tensor::Device::flex().autodiff();
         let mut trainer = rl::Trainer::new(env, config, 1, &device).unwrap();
         let before = success_of(&trainer, 40);
         let start = web_time_now();
-        trainer.learn(3000, |_, _| true).unwrap();
+        trainer.learn(STEPS, |_, _| true).unwrap();
         let after = success_of(&trainer, 40);
         println!(
-            "{label}: E1 success {:.3} untrained -> {:.3}, final distance {:.3} -> {:.3} m after 3000 TD3+HER steps ({:.0} s)",
+            "{label}: E1 success {:.3} untrained -> {:.3}, final distance {:.3} -> {:.3} m after {STEPS} TD3+HER steps ({:.0} s)",
             before.0,
             after.0,
             before.1,
             after.1,
             (web_time_now() - start) / 1e3
         );
+        // (3,000 steps moved 1 or 2 of 40 targets into reach, and which ones changed with the
+        // float kernels burn was built with; at 30,000 the mesh arm reached 40 of 40, the Panda
+        // 36 of 40.)
         assert!(
-            after.0 > before.0,
+            after.0 > before.0 && after.0 >= 0.5,
             "{label}: success {before:?} -> {after:?}"
         );
         assert!(
