@@ -459,9 +459,9 @@ fn success_of(trainer: &rl::Trainer<env::ReachEnv>, episodes: u64) -> (f64, f64)
 }
 
 /// A short E1 run (30,000 steps of small networks, ≈ 40 s) on each trainable test robot reaches
-/// half its targets or more, from none untrained (native only). The planar arm is not trained: the env
-/// commands 3-D tool moves holding the home orientation, and a planar arm's tool cannot leave
-/// its plane, so every command off the plane fails IK.
+/// half its targets or more, from none untrained (native only). The planar arm is not trained:
+/// the env commands 3-D tool moves holding the home orientation, and a planar arm's tool cannot
+/// leave its plane, so every command off the plane fails IK.
 #[cfg(not(target_arch = "wasm32"))]
 #[test]
 fn a_short_e1_run_improves_on_the_untrained_policy() {
