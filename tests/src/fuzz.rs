@@ -243,13 +243,17 @@ fn descriptor_target(bytes: &[u8]) -> bool {
     true
 }
 
-/// The built-in robots' files and the bad-input corpus, as seeds.
+/// The built-in robots' files (and for URDFs the test robots of our own) and the bad-input
+/// corpus, as seeds.
 fn robot_seeds(urdf: bool) -> Vec<Vec<u8>> {
     let mut seeds: Vec<Vec<u8>> = robots::BUILTIN
         .iter()
         .filter_map(|id| robots::builtin_files(id))
         .map(|(u, s)| if urdf { u } else { s }.as_bytes().to_vec())
         .collect();
+    if urdf {
+        seeds.extend(crate::TEST_ROBOTS.iter().map(|r| r.1.as_bytes().to_vec()));
+    }
     for (name, body) in crate::BAD_ROBOTS {
         if name.ends_with(if urdf { ".urdf" } else { ".toml" }) {
             seeds.push(body.as_bytes().to_vec());
@@ -282,6 +286,72 @@ fn buffer_target(bytes: &[u8]) -> bool {
     let mut batch = rl::Batch::default();
     let _ = b.sample(8, &mut rng, &|_, _| 0.0, &mut batch);
     true
+}
+
+/// Pair samples of a fuzzed derivation (MoveIt's 10,000 take ≈ 0.2 s a robot; the checks behind
+/// the sampling are the same with fewer).
+const DERIVE_PAIR_SAMPLES: usize = 100;
+
+fn derive_target(bytes: &[u8]) -> bool {
+    // The input is a URDF, a NUL, then the tip to name (empty: the deepest leaf); meshes are
+    // the mesh arm's, so a mutated file name misses them.
+    let (urdf, tip) = match bytes.iter().position(|&b| b == 0) {
+        Some(i) => (&bytes[..i], Some(text(&bytes[i + 1..]))),
+        None => (bytes, None),
+    };
+    let options = robots::derive::DeriveOptions {
+        tip: tip.filter(|t| !t.is_empty()),
+        pair_samples: DERIVE_PAIR_SAMPLES,
+        ..robots::derive::DeriveOptions::default()
+    };
+    let mut meshes = |name: &str| {
+        let file = name.rsplit('/').next().unwrap_or(name);
+        crate::MESH_ARM_MESHES
+            .iter()
+            .find(|(n, _)| *n == file)
+            .map(|(_, b)| b.to_vec())
+    };
+    robots::derive::derive(&text(urdf), &mut meshes, &options).is_ok()
+}
+
+/// Every robot that derives (the six and the test robots) and the bad-input corpus, as seeds.
+fn derive_seeds() -> Vec<Vec<u8>> {
+    let mut seeds = robot_seeds(true);
+    for (_, urdf, tip) in crate::TEST_ROBOTS {
+        if let Some(tip) = tip {
+            let mut v = urdf.as_bytes().to_vec();
+            v.push(0);
+            v.extend_from_slice(tip.as_bytes());
+            seeds.push(v);
+        }
+    }
+    seeds
+}
+
+fn mesh_target(bytes: &[u8]) -> bool {
+    // The input is a file name (its extension picks the format), a NUL, then the bytes.
+    let (name, body) = match bytes.iter().position(|&b| b == 0) {
+        Some(i) => (text(&bytes[..i]), &bytes[i + 1..]),
+        None => ("mesh.stl".to_owned(), bytes),
+    };
+    robots::derive::mesh_vertices(&name, body).is_ok()
+}
+
+/// The mesh arm's meshes (binary and ASCII STL, OBJ) and the corpus's bad meshes, as seeds.
+fn mesh_seeds() -> Vec<Vec<u8>> {
+    let named = |name: &str, body: &[u8]| {
+        let mut v = name.as_bytes().to_vec();
+        v.push(0);
+        v.extend_from_slice(body);
+        v
+    };
+    let mut seeds: Vec<Vec<u8>> = crate::MESH_ARM_MESHES
+        .iter()
+        .map(|(n, b)| named(n, b))
+        .collect();
+    seeds.push(named("png_named.stl", crate::BAD_MESHES[0]));
+    seeds.push(named("truncated.stl", crate::BAD_MESHES[1]));
+    seeds
 }
 
 fn training_config_target(bytes: &[u8]) -> bool {
@@ -466,6 +536,16 @@ pub fn targets() -> Vec<Target> {
             name: "reach spec",
             seeds: robot_seeds(false),
             run: spec_target,
+        },
+        Target {
+            name: "URDF derivation",
+            seeds: derive_seeds(),
+            run: derive_target,
+        },
+        Target {
+            name: "mesh",
+            seeds: mesh_seeds(),
+            run: mesh_target,
         },
         Target {
             name: "env description + steps",

@@ -32,6 +32,58 @@ pub const RUN_RECORDS: &[&str] = &[
 /// The zoo's sweep manifest (`pretrained/zoo.toml`), embedded as the fuzzer's seed.
 pub const ZOO_MANIFEST: &str = include_str!("../../pretrained/zoo.toml");
 
+/// The test robots of our own (`tests/robots/`, not in the page's picker): `(name, URDF, the
+/// tip to name where the tree branches)`.
+pub const TEST_ROBOTS: &[(&str, &str, Option<&str>)] = &[
+    (
+        "panda",
+        include_str!("../robots/panda/panda.urdf"),
+        Some("panda_hand_tcp"),
+    ),
+    (
+        "mesh_arm",
+        include_str!("../robots/mesh_arm/mesh_arm.urdf"),
+        None,
+    ),
+    (
+        "planar3",
+        include_str!("../robots/planar3/planar3.urdf"),
+        None,
+    ),
+];
+
+/// The mesh arm's meshes (`tests/robots/mesh_arm/meshes/`): binary and ASCII STL, and OBJ.
+pub const MESH_ARM_MESHES: &[(&str, &[u8])] = &[
+    (
+        "base_link.stl",
+        include_bytes!("../robots/mesh_arm/meshes/base_link.stl"),
+    ),
+    (
+        "shoulder_link.STL",
+        include_bytes!("../robots/mesh_arm/meshes/shoulder_link.STL"),
+    ),
+    (
+        "upper_arm_link.obj",
+        include_bytes!("../robots/mesh_arm/meshes/upper_arm_link.obj"),
+    ),
+    (
+        "forearm_link.stl",
+        include_bytes!("../robots/mesh_arm/meshes/forearm_link.stl"),
+    ),
+    (
+        "wrist_1_link.STL",
+        include_bytes!("../robots/mesh_arm/meshes/wrist_1_link.STL"),
+    ),
+    (
+        "wrist_2_link.obj",
+        include_bytes!("../robots/mesh_arm/meshes/wrist_2_link.obj"),
+    ),
+    (
+        "wrist_3_link.stl",
+        include_bytes!("../robots/mesh_arm/meshes/wrist_3_link.stl"),
+    ),
+];
+
 /// The corpus of bad robot files (`tests/bad_robots/`), embedded: `(file name, text)`.
 pub const BAD_ROBOTS: &[(&str, &str)] = &[
     (
@@ -97,9 +149,39 @@ pub const BAD_ROBOTS: &[(&str, &str)] = &[
         include_str!("../bad_robots/two_roots.urdf"),
     ),
     (
+        "billion_laughs.urdf",
+        include_str!("../bad_robots/billion_laughs.urdf"),
+    ),
+    (
+        "missing_mesh.urdf",
+        include_str!("../bad_robots/missing_mesh.urdf"),
+    ),
+    (
+        "not_a_mesh.urdf",
+        include_str!("../bad_robots/not_a_mesh.urdf"),
+    ),
+    (
+        "not_stl_bytes.urdf",
+        include_str!("../bad_robots/not_stl_bytes.urdf"),
+    ),
+    (
+        "tree_without_tip.urdf",
+        include_str!("../bad_robots/tree_without_tip.urdf"),
+    ),
+    (
+        "truncated_mesh.urdf",
+        include_str!("../bad_robots/truncated_mesh.urdf"),
+    ),
+    (
         "unknown_joint_type.urdf",
         include_str!("../bad_robots/unknown_joint_type.urdf"),
     ),
+];
+
+/// The corpus's bad meshes: a PNG named `.stl`, a binary STL cut short.
+pub const BAD_MESHES: [&[u8]; 2] = [
+    include_bytes!("../bad_robots/png_named.stl"),
+    include_bytes!("../bad_robots/truncated.stl"),
 ];
 
 /// A policy folder of `pretrained/`, embedded at build time.

@@ -13,6 +13,8 @@ fn mutants_of_every_input_give_a_value_or_a_typed_error() {
         assert!(!target.seeds.is_empty(), "{}: no seeds", target.name);
         let n = match (target.name, native) {
             ("policy.json + weights", true) => 300,
+            ("URDF derivation", true) => 100,
+            ("URDF derivation", false) => 10,
             ("env description + steps", true) => 600,
             (_, true) => 3_000,
             ("policy.json + weights", false) => 30,
