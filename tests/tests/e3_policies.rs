@@ -20,6 +20,7 @@ const MIN_SUCCESS: f64 = 0.95;
 const REQUIRED: &[&str] = &[
     "ur3",
     "abb_irb_120",
+    "abb_irb_120_linear_axis",
     "abb_irb_14000_left",
     "abb_irb_14000_right",
 ];
