@@ -173,6 +173,19 @@ fn spec_with_an_unknown_key() {
 }
 
 #[wasm_bindgen_test(unsupported = test)]
+fn a_spec_over_its_size_cap_is_refused_before_parsing() {
+    // A valid spec padded with a comment past the cap: refused by its size, not parsed.
+    let (_, spec) = robots::builtin_files("ur3").unwrap();
+    let padded = format!("{spec}\n#{}\n", "x".repeat(robots::MAX_SPEC_BYTES));
+    let e = spec_error(&padded);
+    assert!(
+        matches!(e, SpecError::TooLarge { bytes, max } if bytes == padded.len() && max == robots::MAX_SPEC_BYTES),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("at most 1048576"), "{e}");
+}
+
+#[wasm_bindgen_test(unsupported = test)]
 fn spec_naming_an_unknown_collider() {
     let e = spec_error(corpus!("spec_unknown_collider.toml"));
     assert!(

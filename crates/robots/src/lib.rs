@@ -19,7 +19,7 @@ pub mod derive;
 mod spec;
 
 pub use geometry::{Aabb, Obstacle};
-pub use spec::{EnvId, EnvSpec, RandomObstacle, ReachSpec, SpecError};
+pub use spec::{EnvId, EnvSpec, MAX_SPEC_BYTES, RandomObstacle, ReachSpec, SpecError};
 
 use kinematics::Robot;
 

@@ -11,6 +11,10 @@ use kinematics::{Robot, RobotError};
 use serde::Deserialize;
 use thiserror::Error;
 
+/// The largest reach spec read (bytes): the six robots' are under 8 KiB, a derived one with
+/// its boxes under 16 KiB.
+pub const MAX_SPEC_BYTES: usize = 1 << 20;
+
 /// Why a reach spec (or the robot package it belongs to) was refused.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
@@ -23,6 +27,14 @@ pub enum SpecError {
     Toml {
         /// What the parser said.
         message: String,
+    },
+    /// The spec's text is larger than [`MAX_SPEC_BYTES`] (refused before it is parsed).
+    #[error("the reach spec has {bytes} bytes; at most {max} are read")]
+    TooLarge {
+        /// Its size.
+        bytes: usize,
+        /// The limit.
+        max: usize,
     },
     /// No robot with this id is embedded.
     #[error("no built-in robot `{id}` (known: {known})", known = crate::BUILTIN.join(", "))]
@@ -313,6 +325,12 @@ impl ReachSpec {
         let toml_error = |e: toml::de::Error| SpecError::Toml {
             message: e.to_string(),
         };
+        if text.len() > MAX_SPEC_BYTES {
+            return Err(SpecError::TooLarge {
+                bytes: text.len(),
+                max: MAX_SPEC_BYTES,
+            });
+        }
         let mut table: toml::Table = toml::from_str(text).map_err(toml_error)?;
         // Every top-level table but `[collision]` is an environment, named by its key.
         let env_keys: Vec<String> = table
@@ -442,6 +460,12 @@ struct RawBoxCollider {
 /// `[[collision.boxes]]` replaces the URDF's colliders by those boxes. A spec with neither
 /// reads the URDF as [`Robot::from_urdf_str`] does.
 pub(crate) fn robot_for_spec(urdf: &str, text: &str) -> Result<Robot, SpecError> {
+    if text.len() > MAX_SPEC_BYTES {
+        return Err(SpecError::TooLarge {
+            bytes: text.len(),
+            max: MAX_SPEC_BYTES,
+        });
+    }
     let table: toml::Table = toml::from_str(text).map_err(|e| SpecError::Toml {
         message: e.to_string(),
     })?;
