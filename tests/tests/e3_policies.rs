@@ -23,6 +23,7 @@ const REQUIRED: &[&str] = &[
     "abb_irb_120_linear_axis",
     "abb_irb_14000_left",
     "abb_irb_14000_right",
+    "epson_ls3_b401s",
 ];
 
 #[wasm_bindgen_test(unsupported = test)]
