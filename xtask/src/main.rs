@@ -2,6 +2,7 @@
 
 mod arrows;
 mod policies;
+mod python;
 mod robots;
 mod test;
 mod tools;
@@ -33,6 +34,11 @@ cargo xtask <command>
                   --update-screenshot writes docs/screenshot.png from the WebGL2 run
   bench-web [--no-install]
                   build the site and print its budgets: weight, first frame, frame times
+  python [--bench]
+                  the Python package: a venv under the target dir (pinned maturin, numpy,
+                  gymnasium), the wheel built and installed, its tests (check_env on every
+                  robot x env, bit equality with the Rust env, the vector env, bad input);
+                  --bench builds a release wheel and prints steps/s instead
   soak [--steps N] [--seed S]
                   random and adversarial actions and setters on every robot x E1/E2/E3 x the
                   paper's and the safe configuration, invariants checked after every call
@@ -148,6 +154,7 @@ fn main() -> Result<()> {
         ),
         "bench-web" => web::bench(&root(), !has_flag(&args, "--no-install")),
         "setup" => test::setup(&root()),
+        "python" => python::run(&root(), has_flag(&args, "--bench")),
         "fuzz" | "soak" => tests_bin(command, &args[1..]),
         "help" | "--help" | "-h" => {
             print!("{HELP}");

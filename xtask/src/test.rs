@@ -5,6 +5,9 @@
 //!    `cargo clippy --workspace --all-targets -- -D warnings`;
 //! 1. native: `cargo test --workspace` (unit tests, cross-crate tests in `tests/`, doc tests,
 //!    the offscreen GPU tests on Mesa's lavapipe);
+//! 1b. Python: the `reachlab` wheel (maturin, in a venv under the target dir with pinned
+//!    maturin, numpy and gymnasium) against gymnasium's `check_env` and a trace of the Rust env,
+//!    bit for bit (`cargo xtask python`, see `python.rs`);
 //! 2. wasm in Node: the same test bodies of the target-agnostic crates under
 //!    wasm-bindgen-test (`cargo test --target wasm32-unknown-unknown --release -p …`);
 //! 3. wasm in headless Chromium: the renderer's and the playground's `tests/browser.rs`
@@ -22,7 +25,7 @@ use std::process::Command;
 
 use anyhow::Result;
 
-use crate::{arrows, tools, web};
+use crate::{arrows, python, tools, web};
 
 /// Crates whose tests also run as wasm in Node.
 pub const WASM_NODE_PACKAGES: &[&str] = &[
@@ -92,6 +95,9 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
     require(&mut native, "REACHLAB_REQUIRE_ADAPTER");
     require(&mut native, "REACHLAB_REQUIRE_SLURM");
     tools::run(native.current_dir(root))?;
+
+    // After the native tests, whose build of the env crates the wheel and the trace reuse.
+    python::run(root, false)?;
 
     let mut wasm = Command::new("cargo");
     wasm.args(["test", "--target", "wasm32-unknown-unknown", "--release"]);

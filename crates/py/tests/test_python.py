@@ -1,0 +1,220 @@
+"""The reachlab wheel's tests (run by `cargo xtask test` and `cargo xtask python`).
+
+    python crates/py/tests/test_python.py TRACE.json
+
+TRACE.json is written by the Rust env itself (`cargo run -p reachlab-py --example trace`): the
+Python env must reproduce it bit for bit. Plain asserts: numpy and gymnasium are the only
+dependencies.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+import warnings
+from typing import Any, Callable
+
+import gymnasium
+import numpy as np
+from gymnasium.utils.env_checker import check_env
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+
+import reachlab
+
+
+def bits(obs: dict[str, np.ndarray]) -> list[int]:
+    """observation ‖ achieved ‖ desired as float32 bit patterns (the trace's layout)."""
+    flat = np.concatenate([obs["observation"], obs["achieved_goal"], obs["desired_goal"]])
+    return flat.astype(np.float32).view(np.uint32).tolist()
+
+
+def f32_bits(x: float) -> int:
+    return int(np.float32(x).view(np.uint32))
+
+
+def raises(kind: type, needle: str, call: Callable[[], Any]) -> None:
+    """`call()` raises `kind` whose message contains `needle`."""
+    try:
+        call()
+    except kind as e:
+        assert needle in str(e), f"{kind.__name__} without {needle!r}: {e}"
+        return
+    raise AssertionError(f"expected {kind.__name__} ({needle!r})")
+
+
+def test_check_env() -> None:
+    """gymnasium's checker passes on every robot x env, without a warning."""
+    for robot, envs in reachlab.ROBOTS.items():
+        for name in envs:
+            env = gymnasium.make(reachlab.env_id(robot, name))
+            assert isinstance(env.unwrapped, gymnasium.Env)
+            assert isinstance(env.unwrapped, reachlab.ReachEnv)
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                check_env(env.unwrapped)
+            assert not caught, f"{robot} {name}: {[str(w.message) for w in caught]}"
+            env.close()
+    direct = reachlab.make("ur3", "e1")
+    assert isinstance(direct, gymnasium.Env)
+    assert direct.descriptor()["robot"] == "ur3"
+
+
+def test_bit_equality(traces: list[dict[str, Any]]) -> None:
+    """For the same seed and actions, the Python env gives the Rust env's observations, rewards,
+    flags and causes bit for bit; compute_reward, scalar and batched, gives the steps' rewards."""
+    assert traces, "no traces"
+    total = 0
+    for t in traces:
+        d = t["env"]
+        env = reachlab.make(d["robot"], d["env"], **d["options"])
+        label = f'{d["robot"]} {d["env"]} {d["options"]}'
+        obs, _ = env.reset(seed=t["seed"])
+        assert bits(obs) == t["reset"], f"{label}: first reset"
+        achieved, desired, infos, rewards = [], [], [], []
+        for k, rec in enumerate(t["steps"]):
+            action = np.array(rec["action"], dtype=np.uint32).view(np.float32)
+            obs, reward, terminated, truncated, info = env.step(action)
+            where = f"{label}: step {k}"
+            assert bits(obs) == rec["obs"], where
+            assert f32_bits(reward) == rec["reward"], where
+            assert (terminated, truncated) == (rec["terminated"], rec["truncated"]), where
+            assert info["is_success"] == rec["is_success"] and info["cause"] == rec["cause"], where
+            scalar = env.compute_reward(obs["achieved_goal"], obs["desired_goal"], info)
+            assert isinstance(scalar, float) and f32_bits(scalar) == rec["reward"], where
+            achieved.append(obs["achieved_goal"])
+            desired.append(obs["desired_goal"])
+            infos.append(info)
+            rewards.append(rec["reward"])
+            if rec["reset"] is not None:
+                obs, _ = env.reset()
+                assert bits(obs) == rec["reset"], f"{where}: the reset after it"
+        a, g = np.stack(achieved), np.stack(desired)
+        # The batch as a list of dicts and as SB3's object array; one goal per row.
+        for batch_infos in (infos, np.array(infos, dtype=object)):
+            batched = env.compute_reward(a, g, batch_infos)
+            assert batched.shape == (len(infos),) and batched.dtype == np.float32
+            assert batched.view(np.uint32).tolist() == rewards, f"{label}: batched rewards"
+        # Leading batch axes are kept (SB3's buffers are (batch, n_envs, 3)).
+        nested = env.compute_reward(a[:, None, :], g[:, None, :], infos)
+        assert nested.shape == (len(infos), 1)
+        total += len(t["steps"])
+    print(f"  bit-equal with Rust: {len(traces)} traces, {total} steps")
+
+
+def test_vector_env() -> None:
+    """The Rust-batched vector env equals gymnasium's SyncVectorEnv over N single envs (next-step
+    autoreset), on one thread and two."""
+    for robot, name in [("ur3", "e1"), ("abb_irb_120", "e3")]:
+        n = 16
+        sync = SyncVectorEnv(
+            [lambda: reachlab.make(robot, name) for _ in range(n)],
+            autoreset_mode=AutoresetMode.NEXT_STEP,
+        )
+        vecs = [
+            reachlab.make_vec(robot, name, n),
+            reachlab.make_vec(robot, name, n, threads=2),
+            gymnasium.make_vec(reachlab.env_id(robot, name), num_envs=n),
+        ]
+        for v in vecs:
+            assert v.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+            assert v.observation_space == sync.observation_space, robot
+            assert v.action_space == sync.action_space
+        ref, _ = sync.reset(seed=7)
+        for v in vecs:
+            obs, info = v.reset(seed=7)
+            for key in ref:
+                assert np.array_equal(obs[key].view(np.uint32), ref[key].view(np.uint32))
+        rng = np.random.default_rng(3)
+        ends = 0
+        for k in range(250):
+            actions = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
+            # Steer half the envs to their targets, so episodes also succeed.
+            steer = (ref["desired_goal"] - ref["achieved_goal"]) / 0.04
+            actions[::2] = np.clip(steer[::2], -1, 1)
+            ref, r_ref, te_ref, tr_ref, i_ref = sync.step(actions)
+            ends += int((te_ref | tr_ref).sum())
+            for v in vecs:
+                obs, r, te, tr, info = v.step(actions)
+                for key in ref:
+                    assert np.array_equal(obs[key].view(np.uint32), ref[key].view(np.uint32)), (
+                        f"{robot} {name} step {k} {key}"
+                    )
+                assert r.dtype == r_ref.dtype and np.array_equal(r, r_ref), f"step {k}"
+                assert np.array_equal(te, te_ref) and np.array_equal(tr, tr_ref)
+                assert np.array_equal(info["is_success"], i_ref["is_success"])
+        assert ends > 0
+        sync.close()
+    print("  vector env equals SyncVectorEnv x16 (1 and 2 threads, gymnasium.make_vec)")
+
+
+def test_bad_input() -> None:
+    """Bad input raises Python exceptions with clear messages, never crashes the interpreter."""
+    raises(ValueError, "r2d2", lambda: reachlab.make("r2d2", "e1"))
+    raises(ValueError, "known: ur3", lambda: reachlab.make("r2d2", "e1"))
+    raises(ValueError, "e9", lambda: reachlab.make("ur3", "e9"))
+    raises(ValueError, "colour", lambda: reachlab.make("ur3", "e1", colour=1))
+    raises(ValueError, "action_step_factor", lambda: reachlab.make("ur3", "e1", action_step_factor=0))
+    raises(ValueError, "render_mode", lambda: reachlab.ReachEnv("ur3", "e1", render_mode="rgb_array"))
+    raises(gymnasium.error.NameNotFound, "R2d2", lambda: gymnasium.make("reachlab/R2d2-E1-v0"))
+    env = reachlab.make("ur3", "e2")
+    raises(gymnasium.error.ResetNeeded, "reset", lambda: env.step(np.zeros(3, np.float32)))
+    raises(ValueError, "2**64", lambda: env.reset(seed=-1))
+    raises(TypeError, "seed", lambda: env.reset(seed="1"))
+    obs, _ = env.reset(seed=1)
+    raises(ValueError, "shape (3,)", lambda: env.step(np.zeros(2, np.float32)))
+    raises(ValueError, "shape (3,)", lambda: env.step(np.zeros((1, 3), np.float32)))
+    raises(ValueError, "shape (3,)", lambda: env.step(0.5))
+    raises(TypeError, "dtype <U1", lambda: env.step(np.array(["a", "b", "c"])))
+    raises(TypeError, "complex", lambda: env.step(np.array([1j, 0, 0])))
+    raises(TypeError, "object", lambda: env.step(np.array([None, 0, 0], dtype=object)))
+    raises(ValueError, "NaN is not finite", lambda: env.step([np.nan, 0.0, 0.0]))
+    raises(ValueError, "inf is not finite", lambda: env.step(np.array([0, np.inf, 0])))
+    # A refused action leaves the episode as it was: the next step is the first.
+    fresh = reachlab.make("ur3", "e2")
+    fresh.reset(seed=1)
+    a = np.array([0.3, -0.2, 0.1], np.float32)
+    assert bits(env.step(a)[0]) == bits(fresh.step(a)[0])
+    # Integer and float64 actions are taken as float32.
+    env.step(np.array([0, 0, 1]))
+    env.step(np.array([0.1, 0.2, 0.3], dtype=np.float64))
+    # After the episode ends, step refuses until reset.
+    while True:
+        *_, terminated, truncated, _ = env.step(np.ones(3, np.float32))
+        if terminated or truncated:
+            break
+    raises(RuntimeError, "call reset", lambda: env.step(np.zeros(3, np.float32)))
+    g = np.zeros((4, 3), np.float32)
+    raises(ValueError, "equal shapes", lambda: env.compute_reward(g, g[:3], None))
+    raises(ValueError, "equal shapes", lambda: env.compute_reward(g[:, :2], g[:, :2], None))
+    raises(ValueError, "infos", lambda: env.compute_reward(g, g, [{"cause": None}] * 3))
+    raises(ValueError, "meteor", lambda: env.compute_reward(g[0], g[0], {"cause": "meteor"}))
+    vec = reachlab.make_vec("ur3", "e1", 4)
+    raises(RuntimeError, "reset", lambda: vec.step(np.zeros((4, 3), np.float32)))
+    vec.reset(seed=0)
+    raises(ValueError, "shape (4, 3)", lambda: vec.step(np.zeros((3, 3), np.float32)))
+    bad = np.zeros((4, 3), np.float32)
+    bad[3, 1] = np.nan
+    raises(ValueError, "environment 3", lambda: vec.step(bad))
+    raises(ValueError, "4 seeds", lambda: vec.reset(seed=[1, 2]))
+    raises(ValueError, "at least one", lambda: reachlab.make_vec("ur3", "e1", 0))
+    vec.step(np.zeros((4, 3), np.float32))
+    print("  bad input: Python exceptions with clear messages")
+
+
+def main() -> None:
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    with open(sys.argv[1]) as f:
+        traces = json.load(f)
+    start = time.perf_counter()
+    test_bad_input()
+    test_check_env()
+    print(f"  check_env on {sum(len(e) for e in reachlab.ROBOTS.values())} robot x env pairs")
+    test_bit_equality(traces)
+    test_vector_env()
+    print(f"python tests passed ({time.perf_counter() - start:.1f} s)")
+
+
+if __name__ == "__main__":
+    main()
