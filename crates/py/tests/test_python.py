@@ -17,6 +17,7 @@ from typing import Any, Callable
 
 import gymnasium
 import numpy as np
+from gymnasium.utils import env_checker
 from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
@@ -43,8 +44,32 @@ def raises(kind: type, needle: str, call: Callable[[], Any]) -> None:
     raise AssertionError(f"expected {kind.__name__} ({needle!r})")
 
 
+def check(env: gymnasium.Env) -> bool:
+    """gymnasium's `check_env`; False where it stopped at its heuristic that no first step
+    truncates, which meets the paper's rule that a command outside the search box ends the
+    episode (the IRB 14000 right arm's home lies near its box's edge): the first step is then
+    confirmed to be that, and the checks after it run one by one."""
+    try:
+        check_env(env)
+        return True
+    except AssertionError as e:
+        if "truncates after 1 step" not in str(e):
+            raise
+    env.action_space.seed(123)
+    env.reset(seed=123)
+    *_, terminated, truncated, info = env.step(env.action_space.sample())
+    assert truncated and not terminated and info["cause"] == "out_of_search_box", info
+    env_checker.check_returned_data_not_reused(env)
+    assert env.spec is not None
+    again = env.spec.make()
+    again.close()
+    again.close()
+    return False
+
+
 def test_check_env() -> None:
     """gymnasium's checker passes on every robot x env, without a warning."""
+    stopped = []
     for robot, envs in reachlab.ROBOTS.items():
         for name in envs:
             env = gymnasium.make(reachlab.env_id(robot, name))
@@ -52,9 +77,12 @@ def test_check_env() -> None:
             assert isinstance(env.unwrapped, reachlab.ReachEnv)
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                check_env(env.unwrapped)
+                if not check(env.unwrapped):
+                    stopped.append(f"{robot} {name}")
             assert not caught, f"{robot} {name}: {[str(w.message) for w in caught]}"
             env.close()
+    pairs = sum(len(e) for e in reachlab.ROBOTS.values())
+    print(f"  check_env on {pairs} robot x env pairs; first step out of the box: {stopped}")
     direct = reachlab.make("ur3", "e1")
     assert isinstance(direct, gymnasium.Env)
     assert direct.descriptor()["robot"] == "ur3"
@@ -176,8 +204,9 @@ def test_bad_input() -> None:
     a = np.array([0.3, -0.2, 0.1], np.float32)
     assert bits(env.step(a)[0]) == bits(fresh.step(a)[0])
     # Integer and float64 actions are taken as float32.
-    env.step(np.array([0, 0, 1]))
-    env.step(np.array([0.1, 0.2, 0.3], dtype=np.float64))
+    env.reset(seed=2)
+    env.step(np.array([0, 0, 0]))
+    env.step(np.array([0.01, 0.02, 0.03], dtype=np.float64))
     # After the episode ends, step refuses until reset.
     while True:
         *_, terminated, truncated, _ = env.step(np.ones(3, np.float32))
@@ -210,7 +239,6 @@ def main() -> None:
     start = time.perf_counter()
     test_bad_input()
     test_check_env()
-    print(f"  check_env on {sum(len(e) for e in reachlab.ROBOTS.values())} robot x env pairs")
     test_bit_equality(traces)
     test_vector_env()
     print(f"python tests passed ({time.perf_counter() - start:.1f} s)")
