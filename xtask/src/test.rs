@@ -4,10 +4,10 @@
 //!    anything), then `cargo fmt --all --check` and
 //!    `cargo clippy --workspace --all-targets -- -D warnings`;
 //! 1. native: `cargo test --workspace` (unit tests, cross-crate tests in `tests/`, doc tests,
-//!    the offscreen GPU tests on Mesa's lavapipe);
-//! 1b. Python: the `reachlab` wheel (maturin, in a venv under the target dir with pinned
-//!    maturin, numpy and gymnasium) against gymnasium's `check_env` and a trace of the Rust env,
-//!    bit for bit (`cargo xtask python`, see `python.rs`);
+//!    the offscreen GPU tests on Mesa's lavapipe), then the Python package: the `reachlab`
+//!    wheel (maturin, in a venv under the target dir with pinned maturin, numpy and gymnasium)
+//!    against gymnasium's `check_env` and a trace of the Rust env, bit for bit
+//!    (`cargo xtask python`, see `python.rs`);
 //! 2. wasm in Node: the same test bodies of the target-agnostic crates under
 //!    wasm-bindgen-test (`cargo test --target wasm32-unknown-unknown --release -p …`);
 //! 3. wasm in headless Chromium: the renderer's and the playground's `tests/browser.rs`
