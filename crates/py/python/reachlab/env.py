@@ -86,6 +86,11 @@ class ReachEnv(gymnasium.Env[Obs, np.ndarray]):
         self._seeded = False
 
     @property
+    def observes_obstacle(self) -> bool:
+        """Whether the observation carries the obstacle (E3: centre and radius at ``[6:10]``)."""
+        return self._observes_obstacle
+
+    @property
     def max_episode_steps(self) -> int:
         """The episode's step limit (the Rust env truncates there)."""
         return self._core.max_episode_steps()
@@ -133,7 +138,8 @@ class ReachEnv(gymnasium.Env[Obs, np.ndarray]):
         (..., 3) and one info per goal (a dict, a list or an object array of dicts; None for
         none); a float for one goal, a float32 array of shape ``goals.shape[:-1]`` otherwise. With
         the infos the steps returned, the rewards are the steps' rewards bit for bit (E3: each
-        info's cause and obstacle)."""
+        info's cause and obstacle; infos without them are refused there, info=None uses the current
+        episode's obstacle and charges no penalty)."""
         a = np.ascontiguousarray(achieved_goal, dtype=np.float32)
         d = np.ascontiguousarray(desired_goal, dtype=np.float32)
         if a.shape != d.shape or a.shape[-1:] != (3,):
@@ -147,7 +153,13 @@ class ReachEnv(gymnasium.Env[Obs, np.ndarray]):
         if info is not None:
             infos = [info] * n if isinstance(info, dict) else list(np.asarray(info, dtype=object).ravel())
             causes = [i.get("cause") for i in infos]
-            if self._observes_obstacle and infos and all("obstacle" in i for i in infos):
+            if self._observes_obstacle and infos:
+                if not all("obstacle" in i for i in infos):
+                    raise ValueError(
+                        "E3's reward depends on each transition's obstacle and failure: pass the "
+                        "infos its steps returned (SB3: HerReplayBuffer(copy_info_dict=True)), "
+                        "or info=None for the current episode's obstacle and no penalty"
+                    )
                 obstacles = np.ascontiguousarray(
                     np.stack([i["obstacle"] for i in infos]), dtype=np.float32
                 ).tobytes()

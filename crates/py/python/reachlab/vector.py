@@ -49,7 +49,7 @@ class ReachVectorEnv(gymnasium.vector.VectorEnv):
     def _obs(self, buf: bytearray, info: Info) -> Obs:
         rows = np.frombuffer(buf, dtype=np.float32).reshape(self.num_envs, self._row)
         obs = split_obs(rows, self._n_obs)
-        if self._single._observes_obstacle:
+        if self._single.observes_obstacle:
             info["obstacle"] = obs["observation"][:, 6:10].copy()
             info["_obstacle"] = np.ones(self.num_envs, dtype=bool)
         return obs
