@@ -39,18 +39,34 @@ def vector(robot: str, env_name: str, n: int, threads: int, steps: int) -> float
     return calls * n / (time.perf_counter() - start)
 
 
+def rust(robot: str, env_name: str, steps: int) -> float:
+    out = subprocess.run(
+        ["cargo", "run", "-q", "--release", "-p", "reachlab-py", "--example", "rate", "--",
+         robot, env_name, str(steps)],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    return float(out.split(":")[-1].split()[0])
+
+
 def main() -> None:
-    for robot, env_name in [("ur3", "e1"), ("ur3", "e3")]:
-        steps = 100_000
-        print(f"python {robot} {env_name} single: {single(robot, env_name, steps):,.0f} steps/s")
-        for threads in (1, 2):
-            rate = vector(robot, env_name, 16, threads, steps)
-            print(f"python {robot} {env_name} vector x16, {threads} thread(s): {rate:,.0f} env steps/s")
-        subprocess.run(
-            ["cargo", "run", "-q", "--release", "-p", "reachlab-py", "--example", "rate", "--",
-             robot, env_name, str(steps)],
-            check=True,
-        )
+    """Rounds of the four measurements interleaved, so load drifts hit them alike; medians and
+    ranges over the rounds."""
+    for (robot, env_name), steps, rounds in [(("ur3", "e1"), 100_000, 5), (("ur3", "e3"), 20_000, 3)]:
+        runs: dict[str, list[float]] = {}
+        for _ in range(rounds):
+            for label, measure in [
+                ("rust env", lambda: rust(robot, env_name, steps)),
+                ("python single", lambda: single(robot, env_name, steps)),
+                ("python vector x16, 1 thread", lambda: vector(robot, env_name, 16, 1, steps)),
+                ("python vector x16, 2 threads", lambda: vector(robot, env_name, 16, 2, steps)),
+            ]:
+                runs.setdefault(label, []).append(measure())
+        for label, rates in runs.items():
+            rates.sort()
+            print(
+                f"{robot} {env_name} {label}: median {rates[len(rates) // 2]:,.0f} steps/s "
+                f"(range {rates[0]:,.0f}-{rates[-1]:,.0f}, {rounds} rounds of {steps:,})"
+            )
 
 
 if __name__ == "__main__":
