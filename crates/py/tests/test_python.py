@@ -79,6 +79,9 @@ def test_check_env() -> None:
                 warnings.simplefilter("always")
                 if not check(env.unwrapped):
                     stopped.append(f"{robot} {name}")
+                # And through gymnasium.make's own wrappers (its passive checker warns).
+                env.reset(seed=0)
+                env.step(env.action_space.sample())
             assert not caught, f"{robot} {name}: {[str(w.message) for w in caught]}"
             env.close()
     pairs = sum(len(e) for e in reachlab.ROBOTS.values())
@@ -105,6 +108,7 @@ def test_bit_equality(traces: list[dict[str, Any]]) -> None:
             obs, reward, terminated, truncated, info = env.step(action)
             where = f"{label}: step {k}"
             assert bits(obs) == rec["obs"], where
+            assert obs in env.observation_space, f"{where}: {obs} outside the declared space"
             assert f32_bits(reward) == rec["reward"], where
             assert (terminated, truncated) == (rec["terminated"], rec["truncated"]), where
             assert info["is_success"] == rec["is_success"] and info["cause"] == rec["cause"], where
