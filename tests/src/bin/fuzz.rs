@@ -70,6 +70,7 @@ static ALLOCATOR: Counting = Counting;
 fn main() -> ExitCode {
     let mut args = std::env::args().skip(1);
     let (mut execs, mut seed, mut only) = (2_000_000u64, 1u64, None::<String>);
+    let mut replay = None::<String>;
     while let Some(a) = args.next() {
         let raw = args.next();
         let value = raw
@@ -79,8 +80,11 @@ fn main() -> ExitCode {
             ("--execs", Some(v), _) => execs = v,
             ("--seed", Some(v), _) => seed = v,
             ("--target", _, Some(name)) => only = Some(name),
+            ("--replay", _, Some(file)) => replay = Some(file),
             _ => {
-                eprintln!("usage: fuzz [--execs N] [--seed S] [--target NAME]");
+                eprintln!(
+                    "usage: fuzz [--execs N] [--seed S] [--target NAME] [--replay FILE (with --target)]"
+                );
                 return ExitCode::from(2);
             }
         }
@@ -109,6 +113,44 @@ fn main() -> ExitCode {
         "| target | executions | accepted | crashes | over budget | slowest input, ms | largest input peak, MiB | s |"
     );
     println!("|---|---|---|---|---|---|---|---|");
+    if let Some(file) = replay {
+        // One input again (a finding), on the target named: its time, peak and verdict.
+        let Some(target) = reachlab_tests::fuzz::targets()
+            .into_iter()
+            .find(|t| only.as_deref().is_some_and(|n| t.name.contains(n)))
+        else {
+            eprintln!("--replay needs --target NAME of one target");
+            return ExitCode::from(2);
+        };
+        let Ok(input) = std::fs::read(&file) else {
+            eprintln!("cannot read {file}");
+            return ExitCode::from(2);
+        };
+        let name = target.name;
+        let r = reachlab_tests::fuzz::fuzz(
+            &reachlab_tests::fuzz::Target {
+                seeds: vec![input],
+                ..target
+            },
+            1,
+            seed,
+            Some(meter),
+        );
+        println!(
+            "{file} on {name}: {} (accepted: {}), {:.1} ms, {:.1} MiB at most",
+            if !r.crashes.is_empty() {
+                "panicked"
+            } else if !r.over_budget.is_empty() {
+                "over budget"
+            } else {
+                "within budget"
+            },
+            r.accepted == 1,
+            1e3 * r.slowest_s,
+            r.largest_bytes as f64 / f64::from(1 << 20)
+        );
+        return ExitCode::SUCCESS;
+    }
     let targets = reachlab_tests::fuzz::targets()
         .into_iter()
         .filter(|t| only.as_deref().is_none_or(|n| t.name.contains(n)));
