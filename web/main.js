@@ -11,6 +11,8 @@
 //   reachlab.setObstacle([x, y, z]), plan(), play(), pause(), stepOnce(), setSpeed(x)
 //   await reachlab.runEpisodes(n, seed) -> the paper's metrics, as `train eval` computes them
 //   reachlab.startDemo(), stopDemo(), randomTarget(), showSuccessMap(bool, z), link()
+//   await reachlab.loadRobotFiles([{ name, bytes }]) -> the robot derived, or the files missing
+//   await reachlab.dropFiles([{ path, file }])       -> what a drop onto the page does
 //
 // After a panic the module has aborted: every call then throws an Error naming the panic (and
 // a call in flight rejects) instead of calling into it; the page shows the panic and a reload
@@ -133,6 +135,59 @@ async function keepOffline() {
     console.warn('The playground will not work offline:', error);
   }
 }
+
+/** The most files a dropped folder is walked for (the module's caps are lower and say so). */
+const MAX_WALKED_FILES = 4096;
+
+/** Every file under a `FileSystemEntry` (a dropped folder), `{ path, file }`, depth first. */
+async function walk(entry, out) {
+  if (out.length > MAX_WALKED_FILES) return;
+  if (entry.isFile) {
+    const file = await new Promise((resolve, reject) => entry.file(resolve, reject));
+    out.push({ path: entry.fullPath.replace(/^\/+/, ''), file });
+  } else if (entry.isDirectory) {
+    const reader = entry.createReader();
+    // readEntries answers in batches until it answers none.
+    for (;;) {
+      const batch = await new Promise((resolve, reject) => reader.readEntries(resolve, reject));
+      if (!batch.length) break;
+      for (const child of batch) await walk(child, out);
+    }
+  }
+}
+
+/**
+ * The dropped files with their paths: folders walked (`webkitGetAsEntry`), loose files by
+ * name. The entries must be taken while the drop event is dispatched; walking comes after.
+ */
+function droppedFiles(transfer) {
+  const items = [...(transfer?.items ?? [])].filter((item) => item.kind === 'file');
+  const entries = items.map((item) => item.webkitGetAsEntry?.() ?? null);
+  if (entries.length && entries.every(Boolean) && entries.some((e) => e.isDirectory)) {
+    return (async () => {
+      const out = [];
+      for (const entry of entries) await walk(entry, out);
+      return out;
+    })();
+  }
+  return Promise.resolve([...(transfer?.files ?? [])].map((file) => ({ path: file.name, file })));
+}
+
+// Files dropped anywhere on the page (a policy's two files, or a robot's URDF with its meshes,
+// a folder or a zip) go to the module, which checks them before reading any.
+window.addEventListener(
+  'drop',
+  (event) => {
+    event.preventDefault();
+    event.stopPropagation();
+    const files = droppedFiles(event.dataTransfer);
+    files
+      .then((list) => window.reachlab?.dropFiles(list))
+      // The page shows why a drop was refused; a script awaiting it sees the rejection there.
+      .catch((error) => console.warn('The drop was refused:', error?.message ?? error));
+  },
+  true,
+);
 
 try {
   await init(); // fetches playground_bg.wasm beside playground.js

@@ -298,12 +298,14 @@ fn content_type(path: &Path) -> &'static str {
 }
 
 /// The e2e suite's files: IK mode and the page itself, Policy mode, then the faults the page
-/// survives (GPU loss, panics, bad files and URLs, drops, same origin, offline).
-pub const E2E_FILES: [&str; 4] = [
+/// survives (GPU loss, panics, bad files and URLs, drops, same origin, offline), E3, and a
+/// robot of one's own dropped onto the page.
+pub const E2E_FILES: [&str; 5] = [
     "playground.test.mjs",
     "policy.test.mjs",
     "faults.test.mjs",
     "e3.test.mjs",
+    "urdf.test.mjs",
 ];
 
 /// The two e2e runs: the Chromium flags each uses live in `tests/e2e/browser.mjs`.

@@ -101,6 +101,8 @@ fn first_random_obstacle(spec: &robots::ReachSpec, rule: &robots::RandomObstacle
 pub struct Playground {
     id: String,
     package: RobotPackage,
+    /// The robot came from [`set_package`](Self::set_package), not [`robots::BUILTIN`].
+    dropped_robot: bool,
     /// The environment shown; its obstacle is where the user put it.
     env: EnvSpec,
     /// What moves the robot in IK mode (and a custom driver, see [`set_driver`](Self::set_driver)).
@@ -191,6 +193,7 @@ impl Playground {
         });
         let mut playground = Self {
             id,
+            dropped_robot: false,
             joints: env.home.clone(),
             report: FollowReport {
                 requested: home.ee.translation,
@@ -228,7 +231,29 @@ impl Playground {
     /// # Errors
     /// As [`new`](Self::new).
     pub fn set_robot(&mut self, id: &str) -> Result<(), PlaygroundError> {
-        self.rebuild(id, self.env.id)
+        let package = robots::builtin(id).map_err(|e| PlaygroundError::loading(id, e))?;
+        self.rebuild(package, self.env.id, false)
+    }
+
+    /// Switches to a robot that is not embedded (a dropped URDF with its derived or dropped
+    /// spec), in E1, keeping what [`set_robot`](Self::set_robot) keeps; the policy is
+    /// dropped. On error nothing changes.
+    ///
+    /// # Errors
+    /// As [`from_package`](Self::from_package).
+    pub fn set_package(&mut self, package: RobotPackage) -> Result<(), PlaygroundError> {
+        self.rebuild(package, EnvId::E1, true)
+    }
+
+    /// Whether the robot shown came from [`set_package`](Self::set_package) (a dropped robot)
+    /// rather than [`robots::BUILTIN`]: the shipped policies are not for it.
+    pub fn is_dropped_robot(&self) -> bool {
+        self.dropped_robot
+    }
+
+    /// The robot's package (URDF model and reach spec).
+    pub fn package(&self) -> &RobotPackage {
+        &self.package
     }
 
     /// Switches to environment `env` of the robot shown (its home, its boxes, E2's obstacle),
@@ -238,20 +263,27 @@ impl Playground {
     /// # Errors
     /// [`PlaygroundError::Robot`] when the robot's spec lacks the environment.
     pub fn set_env(&mut self, env: EnvId) -> Result<(), PlaygroundError> {
-        self.rebuild(&self.id.clone(), env)
+        self.rebuild(self.package.clone(), env, self.dropped_robot)
     }
 
-    /// A fresh playground for `id` in `env` with this one's view options, clock, mode and
+    /// A fresh playground for `package` in `env` with this one's view options, clock, mode and
     /// seed.
-    fn rebuild(&mut self, id: &str, env: EnvId) -> Result<(), PlaygroundError> {
-        let mut next = Self::with_env(id, env)?;
+    fn rebuild(
+        &mut self,
+        package: RobotPackage,
+        env: EnvId,
+        dropped: bool,
+    ) -> Result<(), PlaygroundError> {
+        let id = package.spec.id.clone();
+        let mut next = Self::from_package_env(package, env)?;
+        next.dropped_robot = dropped;
         next.options = self.options;
         next.clock = self.clock;
         next.clock.rest();
         next.mode = self.mode;
         next.seed = self.seed;
         next.map_on = self.map_on;
-        if (self.id.as_str(), self.env.id) == (id, env) {
+        if (self.id.as_str(), self.env.id) == (id.as_str(), env) {
             next.map_z = self.map_z;
         }
         *self = next;

@@ -5,6 +5,8 @@
 //! [`Planner::from_bytes`](crate::Planner::from_bytes) and hands the policy to the playground,
 //! which refuses one trained for another robot or environment.
 
+pub mod robot;
+
 use crate::catalog::MAX_POLICY_FILE_BYTES;
 
 /// The most files one drop may hold: a policy is its `policy.json` and its weights.

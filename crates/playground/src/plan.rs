@@ -200,7 +200,23 @@ impl Planner {
         weights: &[u8],
         device: &Device,
     ) -> Result<Self, PlaygroundError> {
-        let (policy, env) = eval::load_policy(json, weights, device).map_err(|source| {
+        Self::from_bytes_for(id, json, weights, device, None)
+    }
+
+    /// [`from_bytes`](Self::from_bytes) for a robot that is not built in: the environment is
+    /// rebuilt for `package` (the robot the policy names; `None`: a built-in robot).
+    ///
+    /// # Errors
+    /// As [`from_bytes`](Self::from_bytes), and a package of another robot than the policy's.
+    pub fn from_bytes_for(
+        id: &str,
+        json: &str,
+        weights: &[u8],
+        device: &Device,
+        package: Option<robots::RobotPackage>,
+    ) -> Result<Self, PlaygroundError> {
+        let (policy, env) =
+            eval::load_policy_with(json, weights, device, package).map_err(|source| {
             PlaygroundError::PolicyLoad {
                 id: id.to_owned(),
                 source,

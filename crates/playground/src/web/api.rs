@@ -250,8 +250,114 @@ impl WebHandle {
     }
 }
 
+/// `[{ name, bytes }]` from a script: names (paths) and bytes (`Uint8Array`, `ArrayBuffer` or
+/// a string, as UTF-8), checked against the caps of a dropped robot before any is copied.
+fn robot_files(value: &JsValue) -> Result<Vec<(String, Vec<u8>)>, String> {
+    use crate::dropped::robot::RobotFiles;
+    let usage = "loadRobotFiles takes [{ name, bytes }] (bytes: a Uint8Array, an ArrayBuffer or a string)";
+    let array = value.dyn_ref::<Array>().ok_or(usage)?;
+    let mut described = Vec::new();
+    let mut raw = Vec::new();
+    for item in array.iter() {
+        let name = Reflect::get(&item, &"name".into())
+            .ok()
+            .and_then(|n| n.as_string())
+            .ok_or(usage)?;
+        let bytes = Reflect::get(&item, &"bytes".into()).map_err(|_| usage)?;
+        let bytes = if let Some(text) = bytes.as_string() {
+            js_sys::Uint8Array::from(text.as_bytes())
+        } else if bytes.is_instance_of::<js_sys::ArrayBuffer>() {
+            js_sys::Uint8Array::new(&bytes)
+        } else {
+            bytes.dyn_into::<js_sys::Uint8Array>().map_err(|_| usage)?
+        };
+        described.push(crate::dropped::DroppedFile {
+            name: name.clone(),
+            bytes: u64::from(bytes.length()),
+        });
+        raw.push((name, bytes));
+    }
+    // The caps of one drop (the files gathered before are counted as they are added).
+    RobotFiles::new()
+        .check(&described)
+        .map_err(|e| e.to_string())?;
+    Ok(raw.into_iter().map(|(n, b)| (n, b.to_vec())).collect())
+}
+
 #[wasm_bindgen]
 impl WebHandle {
+    /// Loads a robot of one's own from its files, as a drop of them onto the page does: `files`
+    /// is `[{ name, bytes }]` (paths such as `arm/meshes/a.stl`; a `.zip` is unpacked; files
+    /// without a URDF complete the robot given before). `options.tip`: the tip link (default:
+    /// the deepest). Resolves to `{ status: "loaded" | "missing", robot, robotName, urdf,
+    /// missing (the files the URDF names that are still needed), files, bytes, deriveMs,
+    /// derived, report, toml, policy, policyError }`; rejects (the page says why, the robot
+    /// shown stays) for a bad URDF, mesh or spec and for files over the caps.
+    #[wasm_bindgen(js_name = loadRobotFiles, unchecked_return_type = "Promise<RobotLoad>")]
+    pub fn load_robot_files(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "{ name: string; bytes: Uint8Array | ArrayBuffer | string }[]")]
+        files: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "{ tip?: string } | undefined")] options: JsValue,
+    ) -> Promise {
+        let shared = Rc::clone(&self.shared);
+        future_to_promise(async move {
+            if stopped() {
+                return Err(error("the playground has stopped; reload the page"));
+            }
+            let tip = match options.is_undefined() || options.is_null() {
+                true => None,
+                false => Reflect::get(&options, &"tip".into())
+                    .ok()
+                    .and_then(|t| t.as_string()),
+            };
+            let files = robot_files(&files).map_err(|e| {
+                super::messages::show_message(
+                    super::messages::Level::Warning,
+                    &format!("The dropped robot was refused: {e}. The robot shown stays."),
+                );
+                error(&e)
+            })?;
+            let outcome = super::robot_drop::load(&shared, files, tip)
+                .await
+                .map_err(|e| error(&e))?;
+            outcome.to_js()
+        })
+    }
+
+    /// What a drop onto the page does, for `web/main.js`: `entries` is `[{ path, file }]`
+    /// (`File`s with their paths in a dropped folder). A robot's files go to
+    /// `loadRobotFiles`' logic (resolving to its outcome), a policy's two files to the robot
+    /// shown (resolving to `null`); rejects with the message shown.
+    #[wasm_bindgen(js_name = dropFiles, unchecked_return_type = "Promise<RobotLoad | null>")]
+    pub fn drop_files(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "{ path: string; file: File }[]")] entries: JsValue,
+    ) -> Promise {
+        let shared = Rc::clone(&self.shared);
+        future_to_promise(async move {
+            if stopped() {
+                return Err(error("the playground has stopped; reload the page"));
+            }
+            let mut list = Vec::new();
+            for entry in Array::from(&entries).iter() {
+                let path = Reflect::get(&entry, &"path".into())
+                    .ok()
+                    .and_then(|p| p.as_string());
+                let file = Reflect::get(&entry, &"file".into())
+                    .ok()
+                    .and_then(|f| f.dyn_into::<web_sys::File>().ok());
+                match (path, file) {
+                    (Some(path), Some(file)) => list.push((path, file)),
+                    _ => return Err(error("dropFiles takes [{ path, file }]")),
+                }
+            }
+            super::dropped::drop_files(&shared, list)
+                .await
+                .map_err(|e| error(&e))
+        })
+    }
+
     /// Switches environment (`"e1"` or `"e2"`) and loads its default policy; resolves to the
     /// state once the policy is loaded (or known to be missing). Rejects for an unknown id.
     #[wasm_bindgen(js_name = setEnv, unchecked_return_type = "Promise<State>")]

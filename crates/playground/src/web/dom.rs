@@ -54,6 +54,9 @@ pub(super) struct Dom {
     status: HtmlElement,
 }
 
+/// The id of the robot picker's entry for a dropped robot.
+const DROPPED_OPTION: &str = "robot-dropped";
+
 /// The element `#id` of `document`, of type `T`.
 pub(super) fn element<T: wasm_bindgen::JsCast>(document: &Document, id: &str) -> Result<T, String> {
     document
@@ -134,6 +137,20 @@ impl Dom {
             self.robot.add_with_html_option_element(&option)?;
         }
         Ok(())
+    }
+
+    /// Lists a dropped robot in the picker (`<name> (dropped)`, one entry: a later dropped
+    /// robot replaces it).
+    pub(super) fn show_dropped_robot(&self, id: &str, name: &str) -> Result<(), JsValue> {
+        if let Some(old) = self.document.get_element_by_id(DROPPED_OPTION) {
+            old.remove();
+        }
+        if robots::BUILTIN.contains(&id) {
+            return Ok(());
+        }
+        let option = HtmlOptionElement::new_with_text_and_value(&format!("{name} (dropped)"), id)?;
+        option.set_id(DROPPED_OPTION);
+        self.robot.add_with_html_option_element(&option)
     }
 
     /// One slider per joint of the playground's robot.

@@ -20,6 +20,7 @@ use super::js_error;
 use super::messages::{Level, hide_message, show_message, stopped};
 use super::policies::Status;
 use crate::catalog::MAX_POLICY_FILE_BYTES;
+use crate::dropped::robot::{RobotFiles, is_robot_drop};
 use crate::dropped::{DropError, DroppedFile, MAX_DROPPED_FILES, dropped_id, pick};
 use crate::{Mode, Planner};
 
@@ -32,32 +33,70 @@ pub(super) fn wire(shared: &Rc<Shared>, window: &Window) -> Result<(), JsValue> 
             transfer.set_drop_effect("copy");
         }
     })?;
-    let weak = Rc::downgrade(shared);
-    listen(window, "drop", false, move |e: DragEvent| {
-        e.prevent_default();
-        let Some(shared) = weak.upgrade().filter(|_| !stopped()) else {
-            return;
-        };
-        let files = e.data_transfer().and_then(|t| t.files());
-        let count = files.as_ref().map_or(0, |f| f.length() as usize);
-        let files: Vec<File> = match files {
-            Some(list) if count <= MAX_DROPPED_FILES => {
-                (0..list.length()).filter_map(|i| list.item(i)).collect()
-            }
-            _ => Vec::new(),
-        };
-        wasm_bindgen_futures::spawn_local(async move {
-            let result = match count {
-                n if n > MAX_DROPPED_FILES => Err(DropError::Count { count: n }.to_string()),
-                _ => load(&shared, &files).await,
+    // The drop itself is heard by `web/main.js`, which walks dropped folders
+    // (`webkitGetAsEntry`) and hands every file with its path to `reachlab.dropFiles`
+    // ([`drop_files`]).
+    let _ = shared;
+    Ok(())
+}
+
+/// Files dropped onto the page (path, file; not read yet): a robot's (a URDF or a zip among
+/// them, or files completing a robot dropped before) go to [`super::robot_drop`], a policy's
+/// two files to the robot shown. Resolves to `loadRobotFiles`' outcome for a robot, `null`
+/// for a policy.
+///
+/// # Errors
+/// The message shown (the page goes on as it was).
+pub(super) async fn drop_files(
+    shared: &Rc<Shared>,
+    entries: Vec<(String, File)>,
+) -> Result<JsValue, String> {
+    let described: Vec<DroppedFile> = entries
+        .iter()
+        .map(|(path, f)| DroppedFile {
+            name: path.clone(),
+            // File sizes are whole numbers below 2^53; `as` saturates anything else.
+            bytes: f.size() as u64,
+        })
+        .collect();
+    let gathering = shared.app.borrow().robots.files.is_some();
+    let robot = is_robot_drop(described.iter().map(|f| f.name.as_str()))
+        || (gathering && pick(&described).is_err());
+    if robot {
+        let check = {
+            let app = shared.app.borrow();
+            let base = match is_robot_drop(described.iter().map(|f| f.name.as_str())) {
+                true => RobotFiles::new(),
+                false => app.robots.files.clone().unwrap_or_default(),
             };
-            if let Err(e) = result {
-                show_message(
-                    Level::Warning,
-                    &format!("The dropped files were refused: {e}. The page goes on as it was."),
-                );
-            }
-        });
+            base.check(&described)
+        };
+        if let Err(e) = check {
+            let text = e.to_string();
+            show_message(
+                Level::Warning,
+                &format!("The dropped robot was refused: {text}. The robot shown stays."),
+            );
+            return Err(text);
+        }
+        let mut files = Vec::with_capacity(entries.len());
+        for (path, file) in &entries {
+            files.push((path.clone(), read_bytes(file).await?));
+        }
+        let outcome = super::robot_drop::load(shared, files, None).await?;
+        return outcome.to_js().map_err(js_error);
+    }
+    let files: Vec<File> = entries.into_iter().map(|(_, f)| f).collect();
+    match files.len() {
+        n if n > MAX_DROPPED_FILES => Err(DropError::Count { count: n }.to_string()),
+        _ => load(shared, &files).await,
+    }
+    .map(|()| JsValue::NULL)
+    .inspect_err(|e| {
+        show_message(
+            Level::Warning,
+            &format!("The dropped files were refused: {e}. The page goes on as it was."),
+        );
     })
 }
 
@@ -104,12 +143,17 @@ async fn load(shared: &Rc<Shared>, files: &[File]) -> Result<(), String> {
         }
     }
     let id = dropped_id(json_name, weights_name);
-    let planner =
-        Planner::from_bytes(&id, &json, &weights, &Device::flex()).map_err(|e| {
-            match e.policy_file(json_name, weights_name) {
-                Some(file) => format!("`{file}`: {e}"),
-                None => e.to_string(),
-            }
+    // A dropped robot's policy is rebuilt for that robot.
+    let package = {
+        let app = shared.app.borrow();
+        app.playground
+            .is_dropped_robot()
+            .then(|| app.playground.package().clone())
+    };
+    let planner = Planner::from_bytes_for(&id, &json, &weights, &Device::flex(), package)
+        .map_err(|e| match e.policy_file(json_name, weights_name) {
+            Some(file) => format!("`{file}`: {e}"),
+            None => e.to_string(),
         })?;
     {
         let mut app = shared.app.borrow_mut();

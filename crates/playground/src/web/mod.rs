@@ -25,7 +25,8 @@
 //! | `messages.rs` | warnings and errors on the page, the panic hook, the stop switch |
 //! | `panel.rs` | the Policy mode's controls and readouts (chart, outcome, vectors, map) |
 //! | `policies.rs` | the manifest, fetching and loading policies, their status |
-//! | `dropped.rs` | a policy's files dropped onto the page |
+//! | `dropped.rs` | files dropped onto the page: a policy's, or a robot's (routed) |
+//! | `robot_drop.rs` | a robot of one's own dropped (URDF, meshes, folder, zip): derived and shown |
 //! | `recover.rs` | a lost GPU: a new device, or WebGL2, and the episode goes on |
 //!
 //! # Failures
@@ -63,6 +64,7 @@ mod messages;
 mod panel;
 mod policies;
 mod recover;
+mod robot_drop;
 mod state;
 
 use render::wgpu;
@@ -94,6 +96,8 @@ struct WebApp {
     /// `performance.now()` when the policy first moved the robot along a plan.
     first_motion_ms: Option<f64>,
     stats: FrameStats,
+    /// Robots dropped onto the page.
+    robots: robot_drop::DroppedRobots,
 }
 
 impl WebApp {
@@ -164,7 +168,15 @@ impl WebApp {
     /// Switches robot and rebuilds the sliders; keeps `?robot=` in the URL in step (other
     /// parameters stay).
     fn set_robot(&mut self, id: &str) -> Result<(), PlaygroundError> {
-        self.playground.set_robot(id)?;
+        // The picker's entry for a dropped robot (an id no embedded robot has).
+        match self.robots.shown.clone() {
+            Some(package) if package.spec.id == id && !robots::BUILTIN.contains(&id) => {
+                self.playground.set_package(package)?;
+                self.scene_changed();
+                return Ok(());
+            }
+            _ => self.playground.set_robot(id)?,
+        }
         self.scene_changed();
         if let Err(e) = self.dom.set_query("robot", id) {
             web_sys::console::warn_2(&"could not update the URL:".into(), &e);
@@ -281,6 +293,7 @@ async fn start_inner() -> Result<WebHandle, String> {
         first_frame_ms: None,
         first_motion_ms: None,
         stats: FrameStats::default(),
+        robots: robot_drop::DroppedRobots::default(),
     };
     app.sync();
     let shared = Shared::new(app);

@@ -199,6 +199,14 @@ pub(super) async fn ensure(shared: &Rc<Shared>) -> Result<Option<String>, String
             app.policies.status = Status::Ready(dropped.clone());
             return Ok(Some(dropped));
         }
+        // The shipped policies are for the embedded robots, not for a dropped one (even of
+        // the same id): it plays only a policy dropped for it.
+        if app.playground.is_dropped_robot() {
+            app.policies.status = Status::NoneForScene;
+            app.playground.clear_policy();
+            app.sync();
+            return Ok(None);
+        }
         let entry = match manifest.choose(&robot, env, wanted.as_deref()) {
             Ok(entry) => entry.cloned(),
             Err(e) => {

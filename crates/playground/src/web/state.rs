@@ -275,6 +275,7 @@ impl WebApp {
         let pairs = [
             ("robot", p.robot_id().into()),
             ("robotName", p.robot_name().into()),
+            ("droppedRobot", p.is_dropped_robot().into()),
             ("env", p.env_id().as_str().into()),
             ("backend", self.gpu.backend.id().into()),
             ("frames", (self.frames as f64).into()),

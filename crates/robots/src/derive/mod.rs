@@ -638,6 +638,48 @@ fn primitive_box(geometry: &Geometry) -> Option<DVec3> {
     })
 }
 
+/// The mesh files [`derive`] asks its lookup for, as the URDF names them, with their links, in
+/// link order: per link, the meshes of its `<collision>` shapes, else of its `<visual>` shapes
+/// (a link with one primitive shape needs none). A page that gathers a robot's files from a
+/// drop lists what it still lacks with this before deriving.
+///
+/// # Errors
+/// [`DeriveError::Robot`] for a bad URDF or a tip it lacks.
+pub fn mesh_files(urdf: &str, tip: Option<&str>) -> Result<Vec<(String, String)>, DeriveError> {
+    let tip = match tip {
+        Some(name) => Tip::Named(name.to_owned()),
+        None => Tip::Deepest,
+    };
+    let (robot, _) = Robot::from_urdf_str_with(urdf, &ChainOptions { tip })?;
+    let mut out = Vec::new();
+    for link in robot.links() {
+        let collision: Vec<&Geometry> = robot
+            .colliders()
+            .iter()
+            .filter(|c| c.link == link.name)
+            .map(|c| &c.geometry)
+            .collect();
+        let shapes = if collision.is_empty() {
+            robot
+                .visuals()
+                .iter()
+                .filter(|v| v.link == link.name)
+                .map(|v| &v.geometry)
+                .collect()
+        } else {
+            collision
+        };
+        for geometry in shapes {
+            if let Geometry::Mesh { filename, .. } = geometry
+                && !out.iter().any(|(_, f): &(String, String)| f == filename)
+            {
+                out.push((link.name.clone(), filename.clone()));
+            }
+        }
+    }
+    Ok(out)
+}
+
 type LinkBoxes = (Vec<(String, Obb)>, Vec<ColliderNote>);
 
 /// One box per link (in the link's frame) and a note per link.
@@ -1107,5 +1149,21 @@ mod tests {
         );
         assert_eq!(mesh_candidates("file:///x/a.obj"), ["/x/a.obj"]);
         assert_eq!(mesh_candidates("a.obj"), ["a.obj"]);
+    }
+
+    #[test]
+    fn the_meshes_a_derivation_asks_for_are_listed_before_it_runs() {
+        let urdf = include_str!("../../../../tests/robots/mesh_arm/mesh_arm.urdf");
+        let files = mesh_files(urdf, None).unwrap();
+        assert_eq!(files.len(), 7, "{files:?}");
+        assert_eq!(
+            files[0],
+            (
+                "base_link".to_owned(),
+                "package://mesh_arm/meshes/base_link.stl".to_owned()
+            )
+        );
+        assert!(files.iter().any(|(_, f)| f == "meshes/shoulder_link.STL"));
+        assert!(mesh_files("<robot", None).is_err());
     }
 }
