@@ -217,11 +217,11 @@ impl Planner {
     ) -> Result<Self, PlaygroundError> {
         let (policy, env) =
             eval::load_policy_with(json, weights, device, package).map_err(|source| {
-            PlaygroundError::PolicyLoad {
-                id: id.to_owned(),
-                source,
-            }
-        })?;
+                PlaygroundError::PolicyLoad {
+                    id: id.to_owned(),
+                    source,
+                }
+            })?;
         Ok(Self {
             id: id.to_owned(),
             policy,

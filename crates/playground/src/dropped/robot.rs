@@ -17,7 +17,9 @@ use std::collections::BTreeMap;
 use std::io::Read as _;
 
 use robots::RobotPackage;
-use robots::derive::{DeriveError, DeriveOptions, DeriveReport, mesh_candidates, mesh_files};
+use robots::derive::{
+    DeriveError, DeriveOptions, DeriveReport, MeshError, mesh_candidates, mesh_files, mesh_vertices,
+};
 
 use super::DroppedFile;
 
@@ -287,7 +289,7 @@ impl RobotFiles {
         Ok(merged)
     }
 
-    /// Adds one file (a zip is unpacked under its path less `.zip`).
+    /// Adds one file (a zip is unpacked: its entries as it names them, in the zip's folder).
     ///
     /// # Errors
     /// A cap exceeded, a bad path, an unreadable zip.
@@ -312,8 +314,7 @@ impl RobotFiles {
                 max: MAX_ROBOT_BYTES,
             });
         }
-        if replaced == 0 && !self.files.contains_key(&path) && self.files.len() >= MAX_ROBOT_FILES
-        {
+        if replaced == 0 && !self.files.contains_key(&path) && self.files.len() >= MAX_ROBOT_FILES {
             return Err(RobotDropError::TooManyFiles {
                 count: self.files.len() + 1,
                 max: MAX_ROBOT_FILES,
@@ -324,8 +325,8 @@ impl RobotFiles {
         Ok(())
     }
 
-    /// Unpacks the zip at `path` (its entries under `path` less `.zip` when they share no top
-    /// folder, else as they are named), reading no entry past the byte cap.
+    /// Unpacks the zip at `path` (its entries as it names them, in the zip's folder), reading
+    /// no entry past the byte cap.
     fn unzip(&mut self, path: &str, bytes: &[u8]) -> Result<(), RobotDropError> {
         let bad = |reason: String| RobotDropError::Zip {
             name: path.to_owned(),
@@ -462,18 +463,29 @@ impl RobotFiles {
     /// The mesh files the URDF names that are not in the set (as it names them).
     ///
     /// # Errors
-    /// No URDF or several; a bad URDF.
+    /// No URDF or several; a bad URDF; a mesh of a format that cannot be read (not STL or
+    /// OBJ), whether it was dropped or not.
     pub fn missing(&self, tip: Option<&str>) -> Result<Vec<String>, RobotDropError> {
         let (path, urdf) = self.urdf()?;
         let files = mesh_files(urdf, tip).map_err(|source| RobotDropError::Derive {
             urdf: path.to_owned(),
             source,
         })?;
-        Ok(files
-            .into_iter()
-            .map(|(_, file)| file)
-            .filter(|file| self.find(path, file).is_none())
-            .collect())
+        let mut missing = Vec::new();
+        for (link, file) in files {
+            if self.find(path, &file).is_some() {
+                continue;
+            }
+            // A format the derivation cannot read is an error now, not a file to ask for.
+            if let Err(source @ MeshError::UnsupportedFormat { .. }) = mesh_vertices(&file, &[]) {
+                return Err(RobotDropError::Derive {
+                    urdf: path.to_owned(),
+                    source: DeriveError::Mesh { link, source },
+                });
+            }
+            missing.push(file);
+        }
+        Ok(missing)
     }
 
     /// The robot, or the files it still needs (see [`RobotLoad`]). `tip`: the tip link to
@@ -585,7 +597,12 @@ mod tests {
         let robot = ready(files.load(None).unwrap());
         assert_eq!(robot.urdf, "mesh_arm/mesh_arm.urdf");
         let report = robot.report.as_ref().unwrap();
-        assert_eq!(report.colliders.len(), 7, "{report}");
+        let boxes = report
+            .colliders
+            .iter()
+            .filter(|c| c.source != robots::derive::ColliderSource::None)
+            .count();
+        assert_eq!(boxes, 7, "{report}");
         assert!(robot.toml.contains("urdf = \"mesh_arm.urdf\""));
         assert_eq!(robot.policy, None);
 
@@ -614,7 +631,11 @@ mod tests {
     fn missing_meshes_are_listed_and_a_later_drop_completes_the_robot() {
         let urdf_only = vec![("mesh_arm.urdf".to_owned(), MESH_ARM.as_bytes().to_vec())];
         let files = RobotFiles::after_drop(None, urdf_only).unwrap();
-        let RobotLoad::Missing { urdf, files: needed } = files.load(None).unwrap() else {
+        let RobotLoad::Missing {
+            urdf,
+            files: needed,
+        } = files.load(None).unwrap()
+        else {
             panic!("nothing was missing");
         };
         assert_eq!(urdf, "mesh_arm.urdf");
@@ -703,17 +724,23 @@ mod tests {
         let names: Vec<(String, Vec<u8>)> = (0..=MAX_ROBOT_FILES)
             .map(|k| (format!("f{k}.txt"), vec![]))
             .collect();
-        let error = RobotFiles::after_drop(None, vec![("many.zip".into(), zip_of(&names))])
-            .unwrap_err();
-        assert!(matches!(error, RobotDropError::TooManyFiles { .. }), "{error}");
+        let error =
+            RobotFiles::after_drop(None, vec![("many.zip".into(), zip_of(&names))]).unwrap_err();
+        assert!(
+            matches!(error, RobotDropError::TooManyFiles { .. }),
+            "{error}"
+        );
         let bomb = zip_of(&[
             ("r.urdf".into(), vec![b' '; 1 << 20]),
             ("big.stl".into(), vec![0; MAX_ROBOT_BYTES as usize]),
         ]);
         assert!(bomb.len() < (1 << 20), "deflate packs zeros");
-        let error = RobotFiles::after_drop(Some(&some), vec![("bomb.zip".into(), bomb)])
-            .unwrap_err();
-        assert!(matches!(error, RobotDropError::TooManyBytes { .. }), "{error}");
+        let error =
+            RobotFiles::after_drop(Some(&some), vec![("bomb.zip".into(), bomb)]).unwrap_err();
+        assert!(
+            matches!(error, RobotDropError::TooManyBytes { .. }),
+            "{error}"
+        );
         assert!(
             error.to_string().contains("at most 67108864 bytes (64 MiB"),
             "{error}"

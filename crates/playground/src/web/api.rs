@@ -254,7 +254,8 @@ impl WebHandle {
 /// a string, as UTF-8), checked against the caps of a dropped robot before any is copied.
 fn robot_files(value: &JsValue) -> Result<Vec<(String, Vec<u8>)>, String> {
     use crate::dropped::robot::RobotFiles;
-    let usage = "loadRobotFiles takes [{ name, bytes }] (bytes: a Uint8Array, an ArrayBuffer or a string)";
+    let usage =
+        "loadRobotFiles takes [{ name, bytes }] (bytes: a Uint8Array, an ArrayBuffer or a string)";
     let array = value.dyn_ref::<Array>().ok_or(usage)?;
     let mut described = Vec::new();
     let mut raw = Vec::new();
@@ -296,7 +297,9 @@ impl WebHandle {
     #[wasm_bindgen(js_name = loadRobotFiles, unchecked_return_type = "Promise<RobotLoad>")]
     pub fn load_robot_files(
         &self,
-        #[wasm_bindgen(unchecked_param_type = "{ name: string; bytes: Uint8Array | ArrayBuffer | string }[]")]
+        #[wasm_bindgen(
+            unchecked_param_type = "{ name: string; bytes: Uint8Array | ArrayBuffer | string }[]"
+        )]
         files: JsValue,
         #[wasm_bindgen(unchecked_param_type = "{ tip?: string } | undefined")] options: JsValue,
     ) -> Promise {

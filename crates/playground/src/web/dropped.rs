@@ -17,7 +17,7 @@ use web_sys::{DragEvent, File, Window};
 use super::events::listen;
 use super::frame::Shared;
 use super::js_error;
-use super::messages::{Level, hide_message, show_message, stopped};
+use super::messages::{Level, hide_message, show_message};
 use super::policies::Status;
 use crate::catalog::MAX_POLICY_FILE_BYTES;
 use crate::dropped::robot::{RobotFiles, is_robot_drop};
@@ -150,11 +150,12 @@ async fn load(shared: &Rc<Shared>, files: &[File]) -> Result<(), String> {
             .is_dropped_robot()
             .then(|| app.playground.package().clone())
     };
-    let planner = Planner::from_bytes_for(&id, &json, &weights, &Device::flex(), package)
-        .map_err(|e| match e.policy_file(json_name, weights_name) {
+    let planner = Planner::from_bytes_for(&id, &json, &weights, &Device::flex(), package).map_err(
+        |e| match e.policy_file(json_name, weights_name) {
             Some(file) => format!("`{file}`: {e}"),
             None => e.to_string(),
-        })?;
+        },
+    )?;
     {
         let mut app = shared.app.borrow_mut();
         app.playground

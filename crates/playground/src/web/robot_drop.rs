@@ -157,7 +157,10 @@ async fn load_inner(
     };
     let (files, bytes) = (set.len(), set.bytes());
     let robot = match load {
-        RobotLoad::Missing { urdf, files: missing } => {
+        RobotLoad::Missing {
+            urdf,
+            files: missing,
+        } => {
             show_message(
                 Level::Warning,
                 &format!(
@@ -165,7 +168,11 @@ async fn load_inner(
                     missing.len(),
                     if missing.len() == 1 { "" } else { "s" },
                     if missing.len() == 1 { "was" } else { "were" },
-                    missing.iter().map(|f| format!("`{f}`")).collect::<Vec<_>>().join(", "),
+                    missing
+                        .iter()
+                        .map(|f| format!("`{f}`"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
                     if missing.len() == 1 { "it" } else { "them" },
                 ),
             );
