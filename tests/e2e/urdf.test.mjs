@@ -275,3 +275,28 @@ test('derivation in wasm: the six robots and the test robots (figures for docs/b
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('an exported policy folder carrying robot/ loads its robot and plans for it', async () => {
+  const { page, context, errors } = await openPage(browser, server.url, '?robot=abb_irb_120&mode=ik');
+  // As `train export` writes a custom robot's policy: the UR3's files stand in for one.
+  const entry = (rel, to) => ({ path: `my_run/${to}`, bytes: [...fs.readFileSync(path.join(repo, rel))] });
+  const files = [
+    entry('pretrained/ur3/e1/td3/policy.json', 'policy.json'),
+    entry('pretrained/ur3/e1/td3/actor.bpk', 'actor.bpk'),
+    entry('robots/ur3/ur3.urdf', 'robot/ur3.urdf'),
+    entry('robots/ur3/reach.toml', 'robot/reach.toml'),
+  ];
+  await dropFolder(page, files);
+  await page.waitForFunction(() => window.reachlab.state().policy?.startsWith('dropped'), null, {
+    timeout: 60_000,
+  });
+  const s = await state(page);
+  assert.equal(s.robot, 'ur3');
+  assert.equal(s.droppedRobot, true);
+  assert.equal(s.policyStatus, 'ready');
+  assert.equal(s.mode, 'policy');
+  const plan = await page.evaluate(() => window.reachlab.plan());
+  assert.ok(plan.steps > 0, plan.summary);
+  assert.deepEqual(errors, []);
+  await context.close();
+});

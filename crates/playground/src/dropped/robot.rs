@@ -660,6 +660,52 @@ mod tests {
         assert!(matches!(error, RobotDropError::NoUrdf { .. }), "{error}");
     }
 
+    #[wasm_bindgen_test(unsupported = test)]
+    fn an_exported_policy_folder_brings_its_robot_and_plans_for_it() {
+        // A policy folder as `train export` writes one for a custom robot: the policy, its
+        // weights and `robot/{urdf, reach.toml}` (here the UR3's, under another folder name).
+        let folder = |path: &str, bytes: &[u8]| (format!("my_run/{path}"), bytes.to_vec());
+        let files = vec![
+            folder(
+                "policy.json",
+                include_bytes!("../../../../pretrained/ur3/e1/td3/policy.json"),
+            ),
+            folder(
+                "actor.bpk",
+                include_bytes!("../../../../pretrained/ur3/e1/td3/actor.bpk"),
+            ),
+            folder(
+                "robot/ur3.urdf",
+                include_bytes!("../../../../robots/ur3/ur3.urdf"),
+            ),
+            folder(
+                "robot/reach.toml",
+                include_bytes!("../../../../robots/ur3/reach.toml"),
+            ),
+        ];
+        let set = RobotFiles::after_drop(None, files).unwrap();
+        let robot = ready(set.load(None).unwrap());
+        assert_eq!(robot.spec_file.as_deref(), Some("my_run/robot/reach.toml"));
+        assert!(robot.report.is_none(), "the dropped spec, not a derived one");
+        let (json, weights) = robot.policy.clone().unwrap();
+        assert_eq!((json.as_str(), weights.as_str()), ("my_run/policy.json", "my_run/actor.bpk"));
+        let planner = crate::Planner::from_bytes_for(
+            "dropped",
+            std::str::from_utf8(set.get(&json).unwrap()).unwrap(),
+            set.get(&weights).unwrap(),
+            &burn::tensor::Device::flex(),
+            Some(robot.package.clone()),
+        )
+        .unwrap();
+        let mut p = Playground::new("abb_irb_120").unwrap();
+        p.set_package(robot.package).unwrap();
+        p.set_policy(planner).unwrap();
+        p.set_mode(Mode::Policy).unwrap();
+        let b = p.env().target_box;
+        p.set_target(b.min + 0.6 * (b.max - b.min)).unwrap();
+        assert!(p.plan().is_some(), "the policy plans for the dropped robot");
+    }
+
     /// A zip of `files` (deflated).
     fn zip_of(files: &[(String, Vec<u8>)]) -> Vec<u8> {
         let mut writer = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
