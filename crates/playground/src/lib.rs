@@ -20,6 +20,9 @@
 //! - [`stats`]: frame-time statistics for benchmarks;
 //! - [`share`]: the URL parameters (the scene a link restores; unknown ones noticed);
 //! - [`dropped`]: a policy's two files dropped onto the page, checked before they are read;
+//!   [`dropped::robot`]: a robot of one's own (a URDF with its meshes, a folder, a zip) gathered
+//!   within caps, the files it still needs listed, derived ([`robots::derive`]) or read with its
+//!   `reach.toml`, shown by [`Playground::set_package`];
 //! - `web` (wasm32 only): the page — canvas, plain HTML controls, the `window.reachlab` API
 //!   (see `web/index.html` and the README for the page, `cargo xtask serve` to run it).
 //!
@@ -32,8 +35,9 @@
 //! need it (scene transforms, camera rays, pixel coordinates).
 //!
 //! # Limitations
-//! - URDF `<mesh>` visuals are not drawn (the six robots have none: boxes and cylinders only);
-//!   non-box colliders are shown by their bounding boxes.
+//! - URDF `<mesh>` visuals are not drawn (the six robots have none: boxes and cylinders only; a
+//!   dropped robot's meshes give its derived boxes, drawn with the procedural look around its
+//!   chain); non-box colliders are shown by their bounding boxes.
 //! - No collision checks while dragging: the IK verdict says only whether the tool reached the
 //!   target.
 
