@@ -24,11 +24,14 @@ mod input;
 mod policy_mode;
 
 use std::f32::consts::FRAC_PI_4;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 use glam::{DVec3, Vec2};
 use kinematics::{Frames, Robot};
 use render::camera::OrbitCamera;
-use render::{Grid, Scene};
+use render::mesh::MeshData;
+use render::{Grid, MeshId, Scene};
 use robots::{Aabb, EnvId, EnvSpec, Obstacle, RobotPackage};
 
 pub use policy_mode::Mode;
@@ -41,6 +44,10 @@ use crate::follow::{FollowReport, FollowVerdict, Follower, IkFollow};
 use crate::map::SuccessMap;
 use crate::play::PolicyDriver;
 use crate::scene::{self, PlanMarks, SceneView, ViewOptions};
+
+/// The next [`MeshId`] of a link mesh (unique in the process: the renderer caches meshes by
+/// id).
+static NEXT_MESH_ID: AtomicU32 = AtomicU32::new(0);
 
 /// The robot shown when none (or an unknown one) is asked for.
 pub const DEFAULT_ROBOT: &str = "ur3";
@@ -103,6 +110,8 @@ pub struct Playground {
     package: RobotPackage,
     /// The robot came from [`set_package`](Self::set_package), not [`robots::BUILTIN`].
     dropped_robot: bool,
+    /// Its link meshes, per URDF visual ([`set_visual_meshes`](Self::set_visual_meshes)).
+    visual_meshes: Vec<scene::VisualMesh>,
     /// The environment shown; its obstacle is where the user put it.
     env: EnvSpec,
     /// What moves the robot in IK mode (and a custom driver, see [`set_driver`](Self::set_driver)).
@@ -194,6 +203,7 @@ impl Playground {
         let mut playground = Self {
             id,
             dropped_robot: false,
+            visual_meshes: Vec::new(),
             joints: env.home.clone(),
             report: FollowReport {
                 requested: home.ee.translation,
@@ -245,6 +255,22 @@ impl Playground {
         self.rebuild(package, EnvId::E1, true)
     }
 
+    /// Draws the robot from its URDF visuals with these triangle meshes, one per visual of
+    /// [`robot`](Self::robot) (`None`: a primitive, drawn as it is, or a mesh not read); without
+    /// any the procedural look is drawn. Kept across [`set_env`](Self::set_env), dropped with
+    /// the robot.
+    pub fn set_visual_meshes(&mut self, meshes: Vec<Option<Arc<MeshData>>>) {
+        self.visual_meshes = meshes
+            .into_iter()
+            .map(|m| m.map(|data| (MeshId(NEXT_MESH_ID.fetch_add(1, Ordering::Relaxed)), data)))
+            .collect();
+    }
+
+    /// Whether the robot is drawn from its URDF's meshes.
+    pub fn draws_meshes(&self) -> bool {
+        self.visual_meshes.iter().any(Option::is_some)
+    }
+
     /// Whether the robot shown came from [`set_package`](Self::set_package) (a dropped robot)
     /// rather than [`robots::BUILTIN`]: the shipped policies are not for it.
     pub fn is_dropped_robot(&self) -> bool {
@@ -277,6 +303,9 @@ impl Playground {
         let id = package.spec.id.clone();
         let mut next = Self::from_package_env(package, env)?;
         next.dropped_robot = dropped;
+        if dropped && self.dropped_robot && self.id == id {
+            next.visual_meshes = self.visual_meshes.clone();
+        }
         next.options = self.options;
         next.clock = self.clock;
         next.clock.rest();
@@ -591,6 +620,7 @@ impl Playground {
             camera: self.camera.matrices(aspect),
             plan,
             map: self.map.as_ref(),
+            visual_meshes: &self.visual_meshes,
         })
     }
 

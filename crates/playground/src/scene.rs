@@ -16,10 +16,13 @@
 //!
 //! Conversions from the `f64` kinematics happen here and nowhere else ([`affine_to_mat4`]).
 
+use std::sync::Arc;
+
 use eval::Outcome;
 use glam::{DAffine3, DMat4, DVec3, Mat4, Quat, Vec3};
 use kinematics::{Frames, Geometry, Robot};
-use render::{CameraMatrices, Color, Grid, Line, MeshInstance, Scene, Shape, WireBox};
+use render::mesh::MeshData;
+use render::{CameraMatrices, Color, Grid, Line, MeshId, MeshInstance, Scene, Shape, WireBox};
 use robots::{Aabb, EnvSpec};
 
 use crate::drag::{AXES, Handle, Handles, Part};
@@ -126,6 +129,40 @@ pub struct SceneView<'a> {
     pub plan: Option<PlanMarks>,
     /// The success map, as far as it is computed.
     pub map: Option<&'a SuccessMap>,
+    /// A triangle mesh per URDF visual, where one was read (a dropped robot's link meshes):
+    /// when any is there the robot is drawn from its URDF visuals ([`urdf_visuals`]), else
+    /// with [`crate::look`]'s procedural look.
+    pub visual_meshes: &'a [VisualMesh],
+}
+
+/// A URDF visual's triangle mesh, for the renderer ([`render::Shape::Custom`]); `None`: the
+/// visual is a primitive, or its mesh was not read.
+pub type VisualMesh = Option<(MeshId, Arc<MeshData>)>;
+
+/// The robot drawn from its URDF visuals: primitives as [`robot_meshes`] draws them, meshes
+/// from `meshes` (one per visual), the meshes' data added to the scene.
+pub fn urdf_visuals(robot: &Robot, frames: &Frames, meshes: &[VisualMesh], scene: &mut Scene) {
+    robot_meshes(robot, frames, &mut scene.meshes);
+    for (visual, mesh) in robot.visuals().iter().zip(meshes) {
+        let (Some((id, data)), Geometry::Mesh { scale, .. }) = (mesh, &visual.geometry) else {
+            continue;
+        };
+        let Some(frame) = frames.get(visual.frame) else {
+            continue;
+        };
+        let pose = frame * visual.offset;
+        let color = visual
+            .rgba
+            .map_or(DEFAULT_VISUAL, |c| c.map(|v| v.clamp(0.0, 1.0) as f32));
+        scene.meshes.push(MeshInstance {
+            shape: Shape::Custom(*id),
+            transform: affine_to_mat4(&pose) * Mat4::from_scale(scale.as_vec3()),
+            color,
+        });
+        if !scene.custom_meshes.iter().any(|(i, _)| i == id) {
+            scene.custom_meshes.push((*id, Arc::clone(data)));
+        }
+    }
 }
 
 /// Builds the frame's scene.
@@ -134,7 +171,11 @@ pub fn build(view: &SceneView<'_>) -> Scene {
     scene.clear_color = BACKGROUND;
     scene.grid = Some(view.grid);
     if view.options.robot {
-        crate::look::robot_meshes(view.robot, view.robot_id, view.frames, &mut scene.meshes);
+        if view.visual_meshes.iter().any(Option::is_some) {
+            urdf_visuals(view.robot, view.frames, view.visual_meshes, &mut scene);
+        } else {
+            crate::look::robot_meshes(view.robot, view.robot_id, view.frames, &mut scene.meshes);
+        }
     }
     if view.options.colliders {
         collider_boxes(view.robot, view.frames, COLLIDER, &mut scene.wire_boxes);
@@ -476,6 +517,7 @@ mod tests {
             camera: CameraMatrices::default(),
             plan: None,
             map: None,
+            visual_meshes: &[],
         }
     }
 

@@ -2,7 +2,8 @@
 //!
 //! It knows nothing about robots: each frame is a [`Scene`] of
 //! - shaded **meshes** ([`MeshInstance`]): unit primitives ([`Shape::Box`], [`Shape::Cylinder`],
-//!   [`Shape::Sphere`], [`Shape::Capsule`]) under any affine transform, lit by one directional
+//!   [`Shape::Sphere`], [`Shape::Capsule`]) or triangle meshes the scene brings
+//!   ([`Shape::Custom`], [`Scene::custom_meshes`]) under any affine transform, lit by one directional
 //!   light (Lambert + ambient + a Blinn–Phong highlight), opaque or translucent;
 //! - **wireframe boxes** ([`WireBox`]): the 12 edges of a transformed unit cube (search and target
 //!   regions, collider OBBs);
@@ -94,8 +95,8 @@ pub use offscreen::{Image, OFFSCREEN_FORMAT};
 pub use picking::Ray;
 pub use renderer::{DEPTH_FORMAT, Renderer, pick_sample_count};
 pub use scene::{
-    Color, Grid, Line, MeshInstance, Scene, Shape, WireBox, color_to_linear, linear_to_srgb,
-    srgb_to_linear,
+    Color, Grid, Line, MeshId, MeshInstance, Scene, Shape, WireBox, color_to_linear,
+    linear_to_srgb, srgb_to_linear,
 };
 
 pub use glam;

@@ -53,7 +53,24 @@ impl MeshData {
                 radius,
                 half_length,
             } => capsule(radius.max(0.0), half_length.max(0.0), SEGMENTS, RINGS),
+            // Its data comes with the scene.
+            Shape::Custom(_) => Self::default(),
         }
+    }
+
+    /// A mesh of `triangles` (counter-clockwise seen from outside) with flat normals: three
+    /// vertices of its own per triangle.
+    pub fn from_triangles(triangles: &[[Vec3; 3]]) -> Self {
+        let mut mesh = Self::default();
+        for t in triangles {
+            let normal = (t[1] - t[0]).cross(t[2] - t[0]);
+            let base = mesh.vertices.len() as u32;
+            for &p in t {
+                mesh.push_vertex(p, normal);
+            }
+            mesh.indices.extend_from_slice(&[base, base + 1, base + 2]);
+        }
+        mesh
     }
 
     /// Number of triangles.

@@ -328,7 +328,8 @@ impl Renderer {
                     instances: index..index + 1,
                 }),
             }
-            self.meshes.use_mesh(device, key, frame);
+            self.meshes
+                .use_mesh(device, key, frame, &scene.custom_meshes);
         };
         for (key, m) in opaque {
             push(&mut self.opaque_draws, key, m);

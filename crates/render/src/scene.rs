@@ -10,12 +10,21 @@
 //! # World frame
 //! Right-handed, z up, metres (nothing in the renderer depends on the unit).
 
+use std::sync::Arc;
+
 use glam::{Mat4, Vec3};
 
 use crate::camera::CameraMatrices;
+use crate::mesh::MeshData;
 
 /// `[r, g, b, a]`, sRGB-encoded colour with linear, non-premultiplied alpha (see the module docs).
 pub type Color = [f32; 4];
+
+/// The id of a triangle mesh the scene brings ([`Scene::custom_meshes`]), for
+/// [`Shape::Custom`]: the renderer uploads it once and keeps it while the same data (the same
+/// `Arc`) comes with that id.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct MeshId(pub u32);
 
 /// A unit primitive, drawn as a lit, shaded triangle mesh. Scale it with the instance transform.
 ///
@@ -43,6 +52,9 @@ pub enum Shape {
         /// Half the length of the cylindrical part (0 gives a sphere).
         half_length: f32,
     },
+    /// A triangle mesh of the scene's own, in its own coordinates: [`Scene::custom_meshes`]
+    /// holds its data (an instance whose id is not there is not drawn).
+    Custom(MeshId),
 }
 
 /// One shaded mesh in the scene.
@@ -131,6 +143,8 @@ pub struct Scene {
     pub lines: Vec<Line>,
     /// An optional ground grid on `z = 0`.
     pub grid: Option<Grid>,
+    /// The data of the [`Shape::Custom`] meshes, by id (a URDF's link meshes).
+    pub custom_meshes: Vec<(MeshId, Arc<MeshData>)>,
     /// Shaded meshes drawn **on top** of everything else: never hidden by the rest of the
     /// scene, still hiding each other by depth (handles and gizmos that must stay grabbable
     /// inside other geometry). Alpha blends over what is beneath; no sorting among them.
@@ -153,6 +167,7 @@ impl Scene {
             wire_boxes: Vec::new(),
             lines: Vec::new(),
             grid: None,
+            custom_meshes: Vec::new(),
             overlays: Vec::new(),
         }
     }

@@ -15,10 +15,16 @@
 
 use std::collections::BTreeMap;
 use std::io::Read as _;
+use std::sync::Arc;
+
+use glam::Vec3;
+use kinematics::Geometry;
+use render::mesh::MeshData;
 
 use robots::RobotPackage;
 use robots::derive::{
-    DeriveError, DeriveOptions, DeriveReport, MeshError, mesh_candidates, mesh_files, mesh_vertices,
+    DeriveError, DeriveOptions, DeriveReport, MeshError, mesh_candidates, mesh_files,
+    mesh_triangles, mesh_vertices,
 };
 
 use super::DroppedFile;
@@ -201,6 +207,9 @@ pub struct LoadedRobot {
     pub report: Option<DeriveReport>,
     /// A `policy.json` among the files and the weights it names (paths), when both are there.
     pub policy: Option<(String, String)>,
+    /// A triangle mesh per URDF visual of the robot, where it is a mesh that was dropped and
+    /// reads ([`Playground::set_visual_meshes`](crate::Playground::set_visual_meshes)).
+    pub visual_meshes: Vec<Option<Arc<MeshData>>>,
 }
 
 impl RobotFiles {
@@ -438,6 +447,23 @@ impl RobotFiles {
         }
     }
 
+    /// The drawable mesh of each of `robot`'s visuals (see [`LoadedRobot::visual_meshes`]).
+    fn visual_meshes(&self, urdf: &str, robot: &kinematics::Robot) -> Vec<Option<Arc<MeshData>>> {
+        robot
+            .visuals()
+            .iter()
+            .map(|visual| {
+                let Geometry::Mesh { filename, .. } = &visual.geometry else {
+                    return None;
+                };
+                let triangles = mesh_triangles(filename, self.find(urdf, filename)?).ok()?;
+                let triangles: Vec<[Vec3; 3]> =
+                    triangles.iter().map(|t| t.map(|p| p.as_vec3())).collect();
+                Some(Arc::new(MeshData::from_triangles(&triangles)))
+            })
+            .collect()
+    }
+
     /// The `reach.toml` beside the URDF that names it, if any: (path, text).
     fn spec_beside(&self, urdf: &str) -> Option<(String, &str)> {
         let path = join(folder(urdf), "reach.toml")?;
@@ -504,6 +530,7 @@ impl RobotFiles {
                     spec: spec_file.clone(),
                     source,
                 })?;
+            let visual_meshes = self.visual_meshes(path, &package.robot);
             return Ok(RobotLoad::Ready(Box::new(LoadedRobot {
                 package,
                 urdf: path.to_owned(),
@@ -511,6 +538,7 @@ impl RobotFiles {
                 spec_file: Some(spec_file),
                 report: None,
                 policy,
+                visual_meshes,
             })));
         }
         let missing = self.missing(tip)?;
@@ -532,7 +560,9 @@ impl RobotFiles {
                 source,
             }
         })?;
+        let visual_meshes = self.visual_meshes(path, &derived.package.robot);
         Ok(RobotLoad::Ready(Box::new(LoadedRobot {
+            visual_meshes,
             package: derived.package,
             urdf: path.to_owned(),
             toml: derived.toml,
@@ -605,11 +635,32 @@ mod tests {
         assert_eq!(boxes, 7, "{report}");
         assert!(robot.toml.contains("urdf = \"mesh_arm.urdf\""));
         assert_eq!(robot.policy, None);
+        // Its seven link meshes are read for drawing.
+        let meshes = robot.visual_meshes.iter().flatten().count();
+        assert_eq!(meshes, 7);
+        assert!(
+            robot
+                .visual_meshes
+                .iter()
+                .flatten()
+                .all(|m| m.triangle_count() >= 12)
+        );
 
         let mut p = Playground::new("ur3").unwrap();
         p.set_mode(Mode::Ik).unwrap();
         p.set_package(robot.package.clone()).unwrap();
-        assert!(p.is_dropped_robot());
+        p.set_visual_meshes(robot.visual_meshes.clone());
+        assert!(p.is_dropped_robot() && p.draws_meshes());
+        let scene = p.scene(1.0);
+        assert_eq!(scene.custom_meshes.len(), 7, "the link meshes are drawn");
+        assert!(
+            scene
+                .meshes
+                .iter()
+                .filter(|m| matches!(m.shape, render::Shape::Custom(_)))
+                .count()
+                == 7
+        );
         assert_eq!(p.robot_id(), robot.package.spec.id);
         assert_eq!(p.robot().colliders().len(), 7);
         // IK follows a target inside the derived target box.
@@ -620,11 +671,12 @@ mod tests {
         // Another environment keeps the dropped robot; the picker's robots replace it.
         if p.package().spec.env(robots::EnvId::E2).is_ok() {
             p.set_env(robots::EnvId::E2).unwrap();
-            assert!(p.is_dropped_robot());
+            assert!(p.is_dropped_robot() && p.draws_meshes(), "meshes kept");
             assert_eq!(p.robot_id(), robot.package.spec.id);
         }
         p.set_robot("ur3").unwrap();
-        assert!(!p.is_dropped_robot());
+        assert!(!p.is_dropped_robot() && !p.draws_meshes());
+        assert!(p.scene(1.0).custom_meshes.is_empty());
     }
 
     #[wasm_bindgen_test(unsupported = test)]
@@ -686,9 +738,15 @@ mod tests {
         let set = RobotFiles::after_drop(None, files).unwrap();
         let robot = ready(set.load(None).unwrap());
         assert_eq!(robot.spec_file.as_deref(), Some("my_run/robot/reach.toml"));
-        assert!(robot.report.is_none(), "the dropped spec, not a derived one");
+        assert!(
+            robot.report.is_none(),
+            "the dropped spec, not a derived one"
+        );
         let (json, weights) = robot.policy.clone().unwrap();
-        assert_eq!((json.as_str(), weights.as_str()), ("my_run/policy.json", "my_run/actor.bpk"));
+        assert_eq!(
+            (json.as_str(), weights.as_str()),
+            ("my_run/policy.json", "my_run/actor.bpk")
+        );
         let planner = crate::Planner::from_bytes_for(
             "dropped",
             std::str::from_utf8(set.get(&json).unwrap()).unwrap(),

@@ -170,8 +170,9 @@ impl WebApp {
     fn set_robot(&mut self, id: &str) -> Result<(), PlaygroundError> {
         // The picker's entry for a dropped robot (an id no embedded robot has).
         match self.robots.shown.clone() {
-            Some(package) if package.spec.id == id && !robots::BUILTIN.contains(&id) => {
+            Some((package, meshes)) if package.spec.id == id && !robots::BUILTIN.contains(&id) => {
                 self.playground.set_package(package)?;
+                self.playground.set_visual_meshes(meshes);
                 self.scene_changed();
                 return Ok(());
             }

@@ -6,6 +6,7 @@
 //! A bad robot is refused with a message; the robot shown stays.
 
 use std::rc::Rc;
+use std::sync::Arc;
 
 use burn::tensor::Device;
 use js_sys::{Array, Promise};
@@ -17,6 +18,8 @@ use super::frame::Shared;
 use super::messages::{Level, hide_message, show_message};
 use super::policies::Status;
 use super::state::object;
+use render::mesh::MeshData;
+
 use crate::catalog::MAX_POLICY_FILE_BYTES;
 use crate::dropped::robot::{LoadedRobot, RobotFiles, RobotLoad};
 use crate::{Mode, Planner};
@@ -27,8 +30,8 @@ pub(super) struct DroppedRobots {
     /// The files of a robot still being gathered (its URDF names files not dropped yet): a
     /// later drop without a URDF adds to them.
     pub(super) files: Option<RobotFiles>,
-    /// The dropped robot last shown (the picker's entry for it).
-    pub(super) shown: Option<robots::RobotPackage>,
+    /// The dropped robot last shown (the picker's entry for it) and its link meshes.
+    pub(super) shown: Option<(robots::RobotPackage, Vec<Option<Arc<MeshData>>>)>,
 }
 
 /// What a drop came to, for `loadRobotFiles`' promise.
@@ -46,8 +49,8 @@ pub(super) struct Outcome {
 }
 
 impl Outcome {
-    /// `{ status, robot, robotName, urdf, missing, files, bytes, deriveMs, derived, report,
-    /// toml, policy, policyError }`.
+    /// `{ status, robot, robotName, urdf, missing, files, bytes, deriveMs, derived,
+    /// meshesDrawn, report, toml, policy, policyError }`.
     pub(super) fn to_js(&self) -> Result<JsValue, JsValue> {
         let missing: Array = self.missing.iter().map(|f| JsValue::from_str(f)).collect();
         let opt = |s: &Option<String>| s.as_deref().map_or(JsValue::NULL, JsValue::from_str);
@@ -68,6 +71,10 @@ impl Outcome {
             ("bytes", (self.bytes as f64).into()),
             ("deriveMs", self.derive_ms.into()),
             ("derived", robot.is_some_and(|r| r.report.is_some()).into()),
+            (
+                "meshesDrawn",
+                (robot.map_or(0, |r| r.visual_meshes.iter().flatten().count()) as f64).into(),
+            ),
             (
                 "report",
                 robot
@@ -195,6 +202,8 @@ async fn load_inner(
     shared
         .change(|app| {
             app.playground.set_package(package.clone())?;
+            app.playground
+                .set_visual_meshes(robot.visual_meshes.clone());
             app.playground.set_mode(Mode::Ik)?;
             // The derived boxes are what the robot is made of here: show them.
             let options = app.playground.options();
@@ -202,7 +211,7 @@ async fn load_inner(
                 colliders: true,
                 ..options
             });
-            app.robots.shown = Some(package.clone());
+            app.robots.shown = Some((package.clone(), robot.visual_meshes.clone()));
             app.scene_changed();
             if let Err(e) = app
                 .dom

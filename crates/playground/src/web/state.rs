@@ -51,7 +51,8 @@ export interface SuccessMapInfo {
 }
 /** `reachlab.state()`. */
 export interface State {
-  robot: string; robotName: string; env: "e1" | "e2" | "e3"; backend: "webgpu" | "webgl2";
+  robot: string; robotName: string; droppedRobot: boolean; env: "e1" | "e2" | "e3";
+  backend: "webgpu" | "webgl2";
   frames: number; firstFrameMs: number | null; firstMotionMs: number | null;
   joints: number[]; jointNames: string[]; ee: Vec3; target: Vec3; requestedTarget: Vec3;
   distance: number; ik: "reached" | "unreachable" | "manual"; converged: boolean;
@@ -75,6 +76,15 @@ export interface State {
   demo: { running: boolean; episodes: number; successRate: number;
           meanAbsPositionError: number } | null;
   seed: number; successMap: { shown: boolean; z: number; done: number; total: number } ;
+}
+/** What `loadRobotFiles` (and a robot dropped onto the page) came to. */
+export interface RobotLoad {
+  status: "loaded" | "missing"; robot: string | null; robotName: string | null; urdf: string;
+  /** The files the URDF names that were not dropped (as it names them). */
+  missing: string[]; files: number; bytes: number; deriveMs: number; derived: boolean;
+  /** Link meshes read and drawn (URDF visuals). */
+  meshesDrawn: number;
+  report: string | null; toml: string | null; policy: string | null; policyError: string | null;
 }
 "#;
 

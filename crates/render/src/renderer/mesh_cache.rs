@@ -1,12 +1,14 @@
 //! The mesh cache: one GPU mesh per shape in use, made on first use; parametrised shapes
-//! ([`Shape::Capsule`]) are dropped when unused for a while.
+//! ([`Shape::Capsule`]) and the scene's own meshes ([`Shape::Custom`]) are dropped when unused
+//! for a while.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use wgpu::util::DeviceExt as _;
 
 use crate::mesh::MeshData;
-use crate::scene::Shape;
+use crate::scene::{MeshId, Shape};
 
 /// A mesh unused for this many [`Renderer::prepare`](super::Renderer::prepare) calls is dropped
 /// from the cache (only parametrised shapes, [`Shape::Capsule`]; the unit shapes stay).
@@ -19,6 +21,7 @@ pub(super) enum MeshKey {
     Cylinder,
     Sphere,
     Capsule { radius: u32, half_length: u32 },
+    Custom(MeshId),
 }
 
 impl MeshKey {
@@ -36,6 +39,7 @@ impl MeshKey {
                 radius: clean(radius).to_bits(),
                 half_length: clean(half_length).to_bits(),
             },
+            Shape::Custom(id) => Self::Custom(id),
         }
     }
 
@@ -51,6 +55,7 @@ impl MeshKey {
                 radius: f32::from_bits(radius),
                 half_length: f32::from_bits(half_length),
             },
+            Self::Custom(id) => Shape::Custom(id),
         }
     }
 }
@@ -64,11 +69,25 @@ pub(super) struct GpuMesh {
     /// The frame (count of [`Renderer::prepare`](super::Renderer::prepare) calls) that last
     /// drew it.
     last_used: u64,
+    /// A custom mesh's data (the same `Arc` keeps it; other data under its id replaces it).
+    source: Option<Arc<MeshData>>,
 }
 
 impl GpuMesh {
-    fn new(device: &wgpu::Device, key: MeshKey, frame: u64) -> Self {
-        let data = MeshData::for_shape(key.shape());
+    fn new(
+        device: &wgpu::Device,
+        key: MeshKey,
+        frame: u64,
+        custom: Option<&Arc<MeshData>>,
+    ) -> Self {
+        let generated;
+        let data = match custom {
+            Some(data) => data.as_ref(),
+            None => {
+                generated = MeshData::for_shape(key.shape());
+                &generated
+            }
+        };
         let label = format!("render::mesh {key:?}");
         Self {
             vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -83,6 +102,7 @@ impl GpuMesh {
             }),
             index_count: data.indices.len() as u32,
             last_used: frame,
+            source: custom.cloned(),
         }
     }
 }
@@ -95,17 +115,41 @@ pub(super) struct MeshCache {
 
 impl MeshCache {
     /// Marks `key`'s mesh used in `frame`, uploading it first if it is not cached.
-    pub(super) fn use_mesh(&mut self, device: &wgpu::Device, key: MeshKey, frame: u64) {
+    /// A [`MeshKey::Custom`] mesh is uploaded from `custom` (the scene's data), again when its
+    /// data changed; without data under its id it is not drawn.
+    pub(super) fn use_mesh(
+        &mut self,
+        device: &wgpu::Device,
+        key: MeshKey,
+        frame: u64,
+        custom: &[(MeshId, Arc<MeshData>)],
+    ) {
+        if let MeshKey::Custom(id) = key {
+            let Some((_, data)) = custom.iter().find(|(i, _)| *i == id) else {
+                self.meshes.remove(&key);
+                return;
+            };
+            let fresh = self
+                .meshes
+                .get(&key)
+                .and_then(|m| m.source.as_ref())
+                .is_some_and(|s| Arc::ptr_eq(s, data));
+            if !fresh {
+                self.meshes
+                    .insert(key, GpuMesh::new(device, key, frame, Some(data)));
+            }
+        }
         self.meshes
             .entry(key)
-            .or_insert_with(|| GpuMesh::new(device, key, frame))
+            .or_insert_with(|| GpuMesh::new(device, key, frame, None))
             .last_used = frame;
     }
 
     /// Drops the parametrised meshes not used for [`MESH_CACHE_FRAMES`] frames before `frame`.
     pub(super) fn evict(&mut self, frame: u64) {
         self.meshes.retain(|key, mesh| {
-            !matches!(key, MeshKey::Capsule { .. }) || mesh.last_used + MESH_CACHE_FRAMES > frame
+            !matches!(key, MeshKey::Capsule { .. } | MeshKey::Custom(_))
+                || mesh.last_used + MESH_CACHE_FRAMES > frame
         });
     }
 

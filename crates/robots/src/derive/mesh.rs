@@ -210,6 +210,69 @@ fn obj_vertices(file: &str, bytes: &[u8]) -> Result<Vec<DVec3>, MeshError> {
     Ok(out)
 }
 
+/// The triangles of a mesh file, for drawing it: an STL's facets, an OBJ's faces (polygons
+/// fanned from their first corner; `f a`, `a/b`, `a//c`, `a/b/c` and negative indices), at
+/// most [`MAX_MESH_VERTICES`] corners in all.
+///
+/// # Errors
+/// As [`mesh_vertices`]; an OBJ face naming a vertex the file lacks is
+/// [`MeshError::Malformed`].
+pub fn mesh_triangles(file: &str, bytes: &[u8]) -> Result<Vec<[DVec3; 3]>, MeshError> {
+    let vertices = mesh_vertices(file, bytes)?;
+    if !file.to_ascii_lowercase().ends_with(".obj") {
+        return Ok(vertices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect());
+    }
+    // `mesh_vertices` has checked the text and its vertices; the faces remain.
+    let text = std::str::from_utf8(bytes).map_err(|_| malformed(file, "OBJ", "not UTF-8 text"))?;
+    let mut out: Vec<[DVec3; 3]> = Vec::new();
+    let mut seen = 0usize;
+    for (n, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => seen += 1,
+            Some("f") => {
+                let mut corners = Vec::new();
+                for word in words {
+                    let index: i64 = word
+                        .split('/')
+                        .next()
+                        .and_then(|i| i.parse().ok())
+                        .ok_or_else(|| {
+                            malformed(file, "OBJ", format!("line {}: a bad face index", n + 1))
+                        })?;
+                    let at = match index {
+                        i if i > 0 => usize::try_from(i - 1).ok(),
+                        i if i < 0 => seen.checked_sub(usize::try_from(-i).unwrap_or(usize::MAX)),
+                        _ => None,
+                    };
+                    let vertex = at.and_then(|k| vertices.get(k)).ok_or_else(|| {
+                        malformed(
+                            file,
+                            "OBJ",
+                            format!("line {}: face index {index} names no vertex", n + 1),
+                        )
+                    })?;
+                    corners.push(*vertex);
+                }
+                for k in 1..corners.len().saturating_sub(1) {
+                    if 3 * (out.len() + 1) > MAX_MESH_VERTICES {
+                        return Err(MeshError::TooLarge {
+                            file: file.into(),
+                            max: MAX_MESH_VERTICES,
+                        });
+                    }
+                    out.push([corners[0], corners[k], corners[k + 1]]);
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(out)
+}
+
 /// A binary STL of triangles (for tests and the test robots' generated meshes).
 pub fn binary_stl(triangles: &[[DVec3; 3]]) -> Vec<u8> {
     let mut out = vec![0u8; 80];
@@ -233,6 +296,19 @@ mod tests {
 
     fn tri() -> [DVec3; 3] {
         [DVec3::ZERO, DVec3::X, DVec3::new(0.0, 1.0, 2.0)]
+    }
+
+    #[test]
+    fn triangles_of_stl_facets_and_obj_faces() {
+        let stl = mesh_triangles("a.stl", &binary_stl(&[tri(), tri()])).unwrap();
+        assert_eq!(stl.len(), 2);
+        assert_eq!(stl[0][1], DVec3::X);
+        let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1/1/1 2//2 3 4\nf -1 -2 -3\n";
+        let t = mesh_triangles("a.obj", obj.as_bytes()).unwrap();
+        assert_eq!(t.len(), 3, "a quad fanned in two, and a triangle");
+        assert_eq!(t[1], [DVec3::ZERO, DVec3::new(1.0, 1.0, 0.0), DVec3::Y]);
+        assert_eq!(t[2][0], DVec3::Y);
+        assert!(mesh_triangles("a.obj", b"v 0 0 0\nf 1 2 3\n").is_err());
     }
 
     #[test]

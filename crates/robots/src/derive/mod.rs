@@ -31,7 +31,7 @@ use kinematics::glam::{DAffine3, DMat3, DVec3, EulerRot};
 use kinematics::{ChainOptions, ChainReport, Geometry, IkConfig, JointKind, Robot, Tip, ik};
 use thiserror::Error;
 
-pub use mesh::{MAX_MESH_VERTICES, MeshError, binary_stl, mesh_vertices};
+pub use mesh::{MAX_MESH_VERTICES, MeshError, binary_stl, mesh_triangles, mesh_vertices};
 pub use obb::{Obb, fit as fit_box};
 
 use crate::{RobotPackage, SpecError};
