@@ -266,6 +266,7 @@ test('derivation in wasm: the six robots and the test robots (figures for docs/b
   const meshArm = folder('tests/robots/mesh_arm').map((f) => ({ name: f.path, bytes: f.bytes }));
   const r = await loadRobot(page, meshArm);
   assert.ok(r.ok, r.error);
+  assert.equal(r.value.meshesDrawn, 7, 'the link meshes are drawn');
   figures.mesh_arm = { deriveMs: r.value.deriveMs, bytes: r.value.bytes, files: r.value.files };
   const out = path.join(artifactsDir, `derive-wasm-${backend}.json`);
   fs.writeFileSync(out, JSON.stringify(figures, null, 2));
