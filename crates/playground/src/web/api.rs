@@ -67,7 +67,8 @@ impl WebHandle {
 
 #[wasm_bindgen]
 impl WebHandle {
-    /// A snapshot of the page: `{ robot, robotName, backend ("webgpu" | "webgl2"), frames
+    /// A snapshot of the page: `{ robot, robotName, droppedRobot (a robot dropped onto the
+    /// page, or given to `loadRobotFiles`), backend ("webgpu" | "webgl2"), frames
     /// (frames drawn so far), firstFrameMs (performance.now() when the first frame was
     /// presented), joints, jointNames, ee (tool position), target (the clamped target IK aims
     /// at), requestedTarget, distance (tool to target, m), ik ("reached" | "unreachable" |
