@@ -1,10 +1,13 @@
-//! Policies dropped onto the page: a `policy.json` and its weights, as `train export` writes
-//! them, dropped anywhere on the page (the canvas included) play for the robot and
-//! environment shown. The files are checked by name and size before they are read
-//! ([`crate::dropped::pick`]: at most [`MAX_DROPPED_FILES`](crate::dropped::MAX_DROPPED_FILES)
-//! files of at most [`MAX_POLICY_FILE_BYTES`] bytes), loaded as shipped policies are, and
-//! refused with a message naming the file when they do not load or were trained for another
-//! robot or environment; the page then goes on as it was.
+//! Files dropped onto the page, anywhere (the canvas included). `web/main.js` hears the drop,
+//! walks dropped folders and calls `reachlab.dropFiles`, which lands in [`drop_files`]: a
+//! robot's files (a URDF or a zip among them, or files completing a robot dropped before) go to
+//! [`super::robot_drop`]; a `policy.json` and its weights, as `train export` writes them, play
+//! for the robot and environment shown. The policy's files are checked by name and size before
+//! they are read ([`crate::dropped::pick`]: at most
+//! [`MAX_DROPPED_FILES`](crate::dropped::MAX_DROPPED_FILES) files of at most
+//! [`MAX_POLICY_FILE_BYTES`] bytes), loaded as shipped policies are (for a dropped robot, rebuilt
+//! for it), and refused with a message naming the file when they do not load or were trained
+//! for another robot or environment; the page then goes on as it was.
 
 use std::rc::Rc;
 
@@ -24,9 +27,8 @@ use crate::dropped::robot::{RobotFiles, is_robot_drop};
 use crate::dropped::{DropError, DroppedFile, MAX_DROPPED_FILES, dropped_id, pick};
 use crate::{Mode, Planner};
 
-/// Listens for files dragged over and dropped onto the page (a drop never opens the file in
-/// the tab instead).
-pub(super) fn wire(shared: &Rc<Shared>, window: &Window) -> Result<(), JsValue> {
+/// Listens for files dragged over the page (a drop never opens the file in the tab instead).
+pub(super) fn wire(window: &Window) -> Result<(), JsValue> {
     listen(window, "dragover", false, |e: DragEvent| {
         e.prevent_default();
         if let Some(transfer) = e.data_transfer() {
@@ -36,7 +38,6 @@ pub(super) fn wire(shared: &Rc<Shared>, window: &Window) -> Result<(), JsValue> 
     // The drop itself is heard by `web/main.js`, which walks dropped folders
     // (`webkitGetAsEntry`) and hands every file with its path to `reachlab.dropFiles`
     // ([`drop_files`]).
-    let _ = shared;
     Ok(())
 }
 

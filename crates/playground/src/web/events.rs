@@ -139,7 +139,7 @@ pub(super) fn wire(shared: &Rc<Shared>) -> Result<(), JsValue> {
         )
     };
     wire_canvas(shared, &canvas, generation)?;
-    super::dropped::wire(shared, &window)?;
+    super::dropped::wire(&window)?;
 
     let w = with.clone();
     let select = robot.clone();
