@@ -36,6 +36,8 @@ pub const WASM_NODE_PACKAGES: &[&str] = &[
     "eval",
     "rl",
     "reachlab-tests",
+    // Only its `#[wasm_bindgen_test]`s run there: the drop logic (`dropped::robot`).
+    "playground",
 ];
 
 /// Crates with a `tests/browser.rs` run in headless Chromium.

@@ -271,6 +271,22 @@ mod tests {
 
     use super::*;
 
+    #[test]
+    fn triangles_get_flat_outward_normals() {
+        let t = [Vec3::ZERO, Vec3::X, Vec3::Y];
+        let mesh = MeshData::from_triangles(&[t, [Vec3::ZERO, Vec3::Y, Vec3::X]]);
+        assert_eq!(mesh.triangle_count(), 2);
+        assert_eq!(mesh.vertices.len(), 6);
+        assert_eq!(
+            mesh.vertices[0].normal,
+            [0.0, 0.0, 1.0],
+            "counter-clockwise from +z"
+        );
+        assert_eq!(mesh.vertices[3].normal, [0.0, 0.0, -1.0]);
+        assert_eq!(mesh.indices, [0, 1, 2, 3, 4, 5]);
+        assert_eq!(mesh.bounds(), Some((Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0))));
+    }
+
     fn all_shapes() -> Vec<Shape> {
         vec![
             Shape::Box,

@@ -187,5 +187,13 @@ mod tests {
             }
         );
         assert_eq!(MeshKey::new(Shape::Box).shape(), Shape::Box);
+        let custom = Shape::Custom(MeshId(7));
+        assert_eq!(MeshKey::new(custom).shape(), custom);
+        assert_ne!(MeshKey::new(custom), MeshKey::new(Shape::Custom(MeshId(8))));
+        assert_eq!(
+            MeshData::for_shape(custom).triangle_count(),
+            0,
+            "its data comes with the scene"
+        );
     }
 }
