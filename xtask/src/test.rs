@@ -39,6 +39,9 @@ pub const WASM_NODE_PACKAGES: &[&str] = &[
     "eval",
     "rl",
     "reachlab-tests",
+    // Not `playground`: its drop logic runs natively here and as wasm in Chromium (the e2e
+    // suite's `urdf.test.mjs`); building it for this Node step too took a cold CI ≈ 15 min more
+    // (its dependencies again, with this step's features).
 ];
 
 /// Crates with a `tests/browser.rs` run in headless Chromium.

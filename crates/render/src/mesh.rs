@@ -53,7 +53,24 @@ impl MeshData {
                 radius,
                 half_length,
             } => capsule(radius.max(0.0), half_length.max(0.0), SEGMENTS, RINGS),
+            // Its data comes with the scene.
+            Shape::Custom(_) => Self::default(),
         }
+    }
+
+    /// A mesh of `triangles` (counter-clockwise seen from outside) with flat normals: three
+    /// vertices of its own per triangle.
+    pub fn from_triangles(triangles: &[[Vec3; 3]]) -> Self {
+        let mut mesh = Self::default();
+        for t in triangles {
+            let normal = (t[1] - t[0]).cross(t[2] - t[0]);
+            let base = mesh.vertices.len() as u32;
+            for &p in t {
+                mesh.push_vertex(p, normal);
+            }
+            mesh.indices.extend_from_slice(&[base, base + 1, base + 2]);
+        }
+        mesh
     }
 
     /// Number of triangles.
@@ -253,6 +270,22 @@ mod tests {
     use std::collections::HashMap;
 
     use super::*;
+
+    #[test]
+    fn triangles_get_flat_outward_normals() {
+        let t = [Vec3::ZERO, Vec3::X, Vec3::Y];
+        let mesh = MeshData::from_triangles(&[t, [Vec3::ZERO, Vec3::Y, Vec3::X]]);
+        assert_eq!(mesh.triangle_count(), 2);
+        assert_eq!(mesh.vertices.len(), 6);
+        assert_eq!(
+            mesh.vertices[0].normal,
+            [0.0, 0.0, 1.0],
+            "counter-clockwise from +z"
+        );
+        assert_eq!(mesh.vertices[3].normal, [0.0, 0.0, -1.0]);
+        assert_eq!(mesh.indices, [0, 1, 2, 3, 4, 5]);
+        assert_eq!(mesh.bounds(), Some((Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0))));
+    }
 
     fn all_shapes() -> Vec<Shape> {
         vec![
