@@ -397,9 +397,7 @@ fn training_config_seeds() -> Vec<Vec<u8>> {
 /// (`--config`), a run's record (`run.toml`, read on every resume), and a sweep's manifest.
 #[cfg(not(target_arch = "wasm32"))]
 mod trainer_files {
-    fn text(bytes: &[u8]) -> String {
-        String::from_utf8_lossy(bytes).into_owned()
-    }
+    use super::text;
 
     pub(super) fn settings_target(bytes: &[u8]) -> bool {
         let Ok(s) = train::settings::RunSettings::from_toml(&text(bytes)) else {

@@ -20,36 +20,8 @@ use wasm_bindgen_test::wasm_bindgen_test;
 const PANDA: &str = include_str!("../robots/panda/panda.urdf");
 const MESH_ARM: &str = include_str!("../robots/mesh_arm/mesh_arm.urdf");
 const PLANAR: &str = include_str!("../robots/planar3/planar3.urdf");
-const MESHES: [(&str, &[u8]); 7] = [
-    (
-        "base_link.stl",
-        include_bytes!("../robots/mesh_arm/meshes/base_link.stl"),
-    ),
-    (
-        "shoulder_link.STL",
-        include_bytes!("../robots/mesh_arm/meshes/shoulder_link.STL"),
-    ),
-    (
-        "upper_arm_link.obj",
-        include_bytes!("../robots/mesh_arm/meshes/upper_arm_link.obj"),
-    ),
-    (
-        "forearm_link.stl",
-        include_bytes!("../robots/mesh_arm/meshes/forearm_link.stl"),
-    ),
-    (
-        "wrist_1_link.STL",
-        include_bytes!("../robots/mesh_arm/meshes/wrist_1_link.STL"),
-    ),
-    (
-        "wrist_2_link.obj",
-        include_bytes!("../robots/mesh_arm/meshes/wrist_2_link.obj"),
-    ),
-    (
-        "wrist_3_link.stl",
-        include_bytes!("../robots/mesh_arm/meshes/wrist_3_link.stl"),
-    ),
-];
+/// The mesh arm's meshes (binary and ASCII STL, OBJ), shared with the fuzzer.
+const MESHES: &[(&str, &[u8])] = reachlab_tests::MESH_ARM_MESHES;
 
 /// A mesh lookup by file name (what a folder or a drop gives).
 fn meshes(files: &'static [(&'static str, &'static [u8])]) -> impl FnMut(&str) -> Option<Vec<u8>> {
@@ -251,7 +223,7 @@ fn the_test_robots_derive() {
     let d = timed_derive(
         "mesh_arm",
         MESH_ARM,
-        &mut meshes(&MESHES),
+        &mut meshes(MESHES),
         &DeriveOptions::default(),
     );
     assert_eq!(d.package.robot.dof(), 6);
@@ -278,14 +250,14 @@ fn the_test_robots_derive() {
 
 #[wasm_bindgen_test(unsupported = test)]
 fn derivation_is_deterministic_and_its_file_loads() {
-    let a = derive(MESH_ARM, &mut meshes(&MESHES), &DeriveOptions::default()).unwrap();
-    let b = derive(MESH_ARM, &mut meshes(&MESHES), &DeriveOptions::default()).unwrap();
+    let a = derive(MESH_ARM, &mut meshes(MESHES), &DeriveOptions::default()).unwrap();
+    let b = derive(MESH_ARM, &mut meshes(MESHES), &DeriveOptions::default()).unwrap();
     assert_eq!(a.toml, b.toml);
     let again = RobotPackage::from_strs(MESH_ARM, &a.toml).unwrap();
     assert_eq!(again.spec, a.package.spec);
     let other = derive(
         MESH_ARM,
-        &mut meshes(&MESHES),
+        &mut meshes(MESHES),
         &DeriveOptions {
             seed: 1,
             ..DeriveOptions::default()
@@ -474,7 +446,7 @@ fn a_short_e1_run_improves_on_the_untrained_policy() {
     let robots = [
         (
             "mesh_arm",
-            derive(MESH_ARM, &mut meshes(&MESHES), &DeriveOptions::default()).unwrap(),
+            derive(MESH_ARM, &mut meshes(MESHES), &DeriveOptions::default()).unwrap(),
         ),
         ("panda", derive(PANDA, &mut no_meshes, &panda).unwrap()),
     ];
