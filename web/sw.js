@@ -41,15 +41,24 @@ function keyOf(url, navigate) {
   return key.href;
 }
 
+/**
+ * Keeps a copy of `response` under `key`, once its whole body has arrived. Chromium lists an
+ * entry whose `put` is still streaming its body and drops it when the stream breaks: a download
+ * cut midway (the network gone) must leave the cache as it was, and nothing half there.
+ */
+async function keep(key, response) {
+  const body = await response.arrayBuffer();
+  const { status, statusText, headers } = response;
+  const cache = await caches.open(CACHE);
+  await cache.put(key, new Response(body, { status, statusText, headers }));
+}
+
 async function networkFirst(request) {
   const navigate = request.mode === 'navigate';
   const key = keyOf(request.url, navigate);
   try {
     const response = await fetch(request);
-    if (response.ok && response.type === 'basic') {
-      const copy = response.clone();
-      caches.open(CACHE).then((cache) => cache.put(key, copy)).catch(() => {});
-    }
+    if (response.ok && response.type === 'basic') keep(key, response.clone()).catch(() => {});
     return response;
   } catch (error) {
     const cached = await caches.match(key, { cacheName: CACHE });
@@ -64,20 +73,29 @@ self.addEventListener('fetch', (event) => {
   event.respondWith(networkFirst(request));
 });
 
-/** Caches `urls` (same-origin, not cached yet) for a page the worker does not control. */
-async function cacheAll(urls) {
-  const cache = await caches.open(CACHE);
-  for (const url of urls) {
-    if (typeof url !== 'string' || !sameOrigin(url)) continue;
-    const key = keyOf(url, false);
-    if (await cache.match(key)) continue;
-    try {
-      const response = await fetch(url);
-      if (response.ok) await cache.put(key, response);
-    } catch {
-      // Offline already, or gone: nothing to keep.
+/**
+ * Caches `urls` (same-origin, not cached yet) for a page the worker does not control. One
+ * request at a time, in the order asked: the messages of one page overlap (its first list and
+ * what its observer reports), and two downloads of one file must not race.
+ */
+let queue = Promise.resolve();
+function cacheAll(urls) {
+  const job = queue.then(async () => {
+    const cache = await caches.open(CACHE);
+    for (const url of urls) {
+      if (typeof url !== 'string' || !sameOrigin(url)) continue;
+      const key = keyOf(url, false);
+      if (await cache.match(key)) continue;
+      try {
+        const response = await fetch(url);
+        if (response.ok) await keep(key, response);
+      } catch {
+        // Offline already, or gone: nothing to keep.
+      }
     }
-  }
+  });
+  queue = job.catch(() => {});
+  return queue;
 }
 
 self.addEventListener('message', (event) => {

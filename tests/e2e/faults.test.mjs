@@ -466,19 +466,30 @@ test('once loaded, the page works offline: a reload with the network gone starts
   await page.goto(`${own.url}?robot=ur3&env=e1`);
   await page.waitForFunction(() => window.reachlab?.state().policyStatus === 'ready', null, { timeout: 30_000 });
   await page.evaluate(() => window.reachlab.setPolicy('sac'));
-  // The worker has cached the page, the module and both policies fetched.
+  // The worker has cached the page, the module and both policies fetched, each whole: its
+  // cached body as long as the file served.
   const wanted = ['', 'main.js', 'playground.js', 'playground_bg.wasm', 'style.css', 'policies/manifest.json',
-    'policies/ur3/e1/td3/actor.bpk', 'policies/ur3/e1/sac/policy.json', 'policies/ur3/e1/sac/actor.bpk'];
-  await page.waitForFunction(
-    async (wanted) => {
+    'policies/ur3/e1/td3/policy.json', 'policies/ur3/e1/td3/actor.bpk', 'policies/ur3/e1/sac/policy.json',
+    'policies/ur3/e1/sac/actor.bpk'].map((w) => [w, fs.statSync(path.join(siteDir, w || 'index.html')).size]);
+  // Polled from here: `waitForFunction` takes a predicate's promise for a truthy answer
+  // (microsoft/playwright#29132), which let this test go offline before the cache was full.
+  const missing = async () =>
+    page.evaluate(async (wanted) => {
       const names = (await caches.keys()).filter((n) => n.startsWith('reachlab-'));
-      if (names.length !== 1) return false;
-      const keys = (await (await caches.open(names[0])).keys()).map((r) => r.url);
-      return wanted.every((w) => keys.includes(new URL(w, location.href.split('?')[0]).href));
-    },
-    wanted,
-    { timeout: 30_000, polling: 250 },
-  );
+      if (names.length !== 1) return `${names.length} caches`;
+      const cache = await caches.open(names[0]);
+      const gone = [];
+      for (const [w, size] of wanted) {
+        const cached = await cache.match(new URL(w, location.href.split('?')[0]).href);
+        if (!cached || (await cached.arrayBuffer()).byteLength !== size) gone.push(w || '/');
+      }
+      return gone.length ? `not cached whole: ${gone.join(', ')}` : null;
+    }, wanted);
+  const deadline = Date.now() + 30_000;
+  for (let left = await missing(); left !== null; left = await missing()) {
+    assert.ok(Date.now() < deadline, `the worker did not cache the page in 30 s: ${left}`);
+    await new Promise((resolve) => setTimeout(resolve, 250));
+  }
   const cacheName = await page.evaluate(async () => (await caches.keys()).find((n) => n.startsWith('reachlab-')));
   console.log(`cached in ${cacheName}`);
   assert.match(cacheName, /^reachlab-[0-9a-f]{16}$/);
