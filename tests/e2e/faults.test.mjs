@@ -220,10 +220,15 @@ test('corrupt policy files: an error naming the file and what is wrong, and othe
   const weights = fs.readFileSync(path.join(dir, 'actor.bpk'));
   const json = JSON.parse(fs.readFileSync(path.join(dir, 'policy.json'), 'utf8'));
   const garbled = Buffer.from(weights.map((b, i) => (b * 31 + i) & 0xff));
+  // A low bit of one weight near the end: still a network of the right shapes.
+  const changed = Buffer.from(weights);
+  changed[weights.length - 7] ^= 1;
   const WEIGHTS = '**/policies/ur3/e1/td3/actor.bpk';
   const JSON_URL = '**/policies/ur3/e1/td3/policy.json';
   const cases = [
     ['garbled weights', WEIGHTS, (r) => r.fulfill({ body: garbled }), /policies\/ur3\/e1\/td3\/actor\.bpk: .*weights do not fit/],
+    ['one weight changed', WEIGHTS, (r) => r.fulfill({ body: changed }),
+      /policies\/ur3\/e1\/td3\/actor\.bpk: .*SHA-256 is [0-9a-f]{64}, not the [0-9a-f]{64} that policy\.json records/],
     ['truncated weights', WEIGHTS, (r) => r.fulfill({ body: weights.subarray(0, 1000) }), /policies\/ur3\/e1\/td3\/actor\.bpk: .*weights/],
     ['policy.json missing', JSON_URL, (r) => r.fulfill({ status: 404, body: 'not found' }), /policies\/ur3\/e1\/td3\/policy\.json: HTTP 404/],
     ['policy.json not JSON', JSON_URL, (r) => r.fulfill({ body: '{"format": "reachlab-policy/1", ' }), /policies\/ur3\/e1\/td3\/policy\.json: .*not valid/],

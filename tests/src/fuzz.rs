@@ -461,16 +461,23 @@ mod trainer_files {
 
 /// The shipped policies as seeds: `policy.json`, NUL, weights.
 fn policy_seeds() -> Vec<Vec<u8>> {
-    crate::shipped_policies()
-        .iter()
-        .take(4)
-        .map(|s| {
-            let mut v = s.json.as_bytes().to_vec();
+    let mut seeds = Vec::new();
+    for s in crate::shipped_policies().iter().take(4) {
+        // As shipped, and without the weights' digest: a mutated weights file that parses fails
+        // the digest of the first, so only the second's mutants reach a rollout.
+        let mut undigested: serde_json::Value =
+            serde_json::from_str(s.json).unwrap_or(serde_json::Value::Null);
+        if let Some(meta) = undigested.as_object_mut() {
+            meta.remove("weights_sha256");
+        }
+        for json in [s.json.to_owned(), undigested.to_string()] {
+            let mut v = json.into_bytes();
             v.push(0);
             v.extend_from_slice(s.weights);
-            v
-        })
-        .collect()
+            seeds.push(v);
+        }
+    }
+    seeds
 }
 
 /// Small replay buffers (with and without HER) as seeds.

@@ -89,3 +89,55 @@ fn shipped_policies_load_and_reach_seeded_targets_on_this_target() {
         );
     }
 }
+
+/// Every shipped `policy.json` records its weights' SHA-256, and a weights file altered in any
+/// way is refused: one weight changed (the digest), bytes inserted inside a tensor's data (the
+/// long fuzz's finding: 174 bytes at 459,819 of `abb_irb_120/e1/td3`'s `actor.bpk` loaded, the
+/// later tensors shifted) or appended (the length), with the digest and without it.
+#[wasm_bindgen_test(unsupported = test)]
+fn altered_weights_of_a_shipped_policy_are_refused() {
+    let device = Device::flex();
+    for s in shipped_policies() {
+        let meta: serde_json::Value = serde_json::from_str(s.json).expect("policy.json");
+        assert_eq!(
+            meta["weights_sha256"].as_str(),
+            Some(policy::weights_sha256(s.weights).as_str()),
+            "pretrained/{}: policy.json must record its weights' SHA-256",
+            s.dir
+        );
+    }
+    let s = shipped_policies()
+        .iter()
+        .find(|s| s.dir == "abb_irb_120/e1/td3")
+        .expect("abb_irb_120/e1/td3 ships");
+    let mut undigested: serde_json::Value = serde_json::from_str(s.json).expect("policy.json");
+    undigested
+        .as_object_mut()
+        .expect("an object")
+        .remove("weights_sha256");
+    let undigested = undigested.to_string();
+    let at = 459_819;
+    assert!(at < s.weights.len());
+    let mut inserted = s.weights[..at].to_vec();
+    inserted.extend((0..174u8).map(|i| i.wrapping_mul(37)));
+    inserted.extend_from_slice(&s.weights[at..]);
+    let mut appended = s.weights.to_vec();
+    appended.extend_from_slice(&[0; 256]);
+    let mut changed = s.weights.to_vec();
+    changed[at] ^= 1;
+    for json in [s.json, undigested.as_str()] {
+        assert!(eval::load_policy(json, s.weights, &device).is_ok());
+        for (what, bytes) in [("inserted", &inserted), ("appended", &appended)] {
+            let e = eval::load_policy(json, bytes, &device).expect_err(what);
+            let message = e.to_string();
+            assert!(
+                message.contains("inserted or appended") || message.contains("SHA-256"),
+                "{what}: {message}"
+            );
+        }
+    }
+    let e = eval::load_policy(s.json, &changed, &device).expect_err("one weight changed");
+    assert!(e.to_string().contains("SHA-256"), "{e}");
+    // Without a digest a changed weight is a valid network: only the digest tells.
+    assert!(eval::load_policy(&undigested, &changed, &device).is_ok());
+}

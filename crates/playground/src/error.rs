@@ -185,12 +185,13 @@ fn listed(available: &[String]) -> String {
 impl PlaygroundError {
     /// For a [`PolicyLoad`](Self::PolicyLoad) error, the file it is about, for messages: the
     /// weights (`weights`) when they do not fit the network (truncated, garbled, other shapes
-    /// than `policy.json` describes), else the metadata (`json`: not JSON, another format, a
+    /// than `policy.json` describes) or are not the file it records (their SHA-256), else the metadata (`json`: not JSON, another format, a
     /// network or environment that cannot be built or does not fit). `None` for other errors.
     pub fn policy_file<'a>(&self, json: &'a str, weights: &'a str) -> Option<&'a str> {
         match self {
             Self::PolicyLoad {
-                source: EvalError::Policy(PolicyError::Weights { .. }),
+                source:
+                    EvalError::Policy(PolicyError::Weights { .. } | PolicyError::WeightsDigest { .. }),
                 ..
             } => Some(weights),
             Self::PolicyLoad { .. } => Some(json),

@@ -31,7 +31,7 @@ pub use nets::{
 };
 pub use pretrained::{
     ActorKind, ActorNet, MAX_ACTOR_PARAMETERS, NetworkConfig, POLICY_FORMAT, Policy, PolicyError,
-    PolicyMeta,
+    PolicyMeta, weights_sha256,
 };
 
 pub use burn;

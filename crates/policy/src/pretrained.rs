@@ -59,6 +59,17 @@ pub enum PolicyError {
         /// What burn reported.
         reason: String,
     },
+    /// The weights are not the ones `policy.json` names: their SHA-256 differs from its
+    /// `weights_sha256` (a file corrupted on the way, or the weights of another export).
+    #[error(
+        "the weights' SHA-256 is {actual}, not the {expected} that policy.json records: the file is corrupt or belongs to another export"
+    )]
+    WeightsDigest {
+        /// The digest `policy.json` records.
+        expected: String,
+        /// The digest of the weights given.
+        actual: String,
+    },
     /// An observation of the wrong shape.
     #[error("observation does not fit the layout (goal {goal_dim}, observation {observation_dim})")]
     Observation {
@@ -137,6 +148,11 @@ pub struct PolicyMeta {
     pub observation_layout: ObservationLayout,
     /// File name of the burnpack weights, beside the JSON.
     pub weights: String,
+    /// SHA-256 of the weights file, 64 lowercase hex digits ([`weights_sha256`]). When present
+    /// the weights must match it ([`PolicyError::WeightsDigest`]); files exported before it
+    /// existed have none and are checked by shape and length only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights_sha256: Option<String>,
     /// The environment it was trained in (robot, env, preset, step factor…), as the trainer
     /// wrote it.
     pub env: serde_json::Value,
@@ -222,7 +238,13 @@ impl ActorNet {
             })
     }
 
-    /// Loads burnpack bytes into this architecture, checking every tensor's presence and shape.
+    /// Loads burnpack bytes into this architecture, checking every tensor's presence and shape,
+    /// and the file's length.
+    ///
+    /// burn's reader checks that a file is at least as long as its tensors need, not exactly:
+    /// bytes inserted inside the data shift the later tensors and still load (a fuzz finding,
+    /// docs/reliability.md). So the loaded network is written again and must come to the same
+    /// length (what `to_bytes` writes reads back to the same bytes).
     ///
     /// # Errors
     /// [`PolicyError::Weights`] when they do not fit.
@@ -230,7 +252,7 @@ impl ActorNet {
         let weights = |reason: String| PolicyError::Weights { reason };
         let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
             .map_err(|e| weights(format!("not a valid burnpack ({e})")))?;
-        Ok(match self {
+        let loaded = match self {
             Self::Deterministic(a) => Self::Deterministic(
                 a.try_load_record(record)
                     .map_err(|e| weights(e.to_string()))?,
@@ -239,8 +261,25 @@ impl ActorNet {
                 a.try_load_record(record)
                     .map_err(|e| weights(e.to_string()))?,
             ),
-        })
+        };
+        let expected = loaded.to_bytes()?.len();
+        if bytes.len() != expected {
+            return Err(weights(format!(
+                "{} bytes, but this network's burnpack has {expected} (bytes inserted or appended)",
+                bytes.len()
+            )));
+        }
+        Ok(loaded)
     }
+}
+
+/// The SHA-256 of `bytes` as 64 lowercase hex digits, as `policy.json`'s `weights_sha256`.
+pub fn weights_sha256(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// A trained policy ready to act.
@@ -277,6 +316,22 @@ impl Policy {
             });
         }
         let actor = ActorNet::new(&meta.network, device, 0)?.load_bytes(weights)?;
+        // Last, so that weights of the wrong shape or not a burnpack at all say so; whatever
+        // passes those checks but is not the file exported is refused here.
+        if let Some(expected) = &meta.weights_sha256 {
+            if expected.len() != 64 || !expected.bytes().all(|b| b.is_ascii_hexdigit()) {
+                return Err(PolicyError::Meta {
+                    message: format!("`weights_sha256` must be 64 hex digits, not `{expected}`"),
+                });
+            }
+            let actual = weights_sha256(weights);
+            if !actual.eq_ignore_ascii_case(expected) {
+                return Err(PolicyError::WeightsDigest {
+                    expected: expected.clone(),
+                    actual,
+                });
+            }
+        }
         Ok(Self {
             meta,
             actor,
@@ -373,6 +428,7 @@ mod tests {
             },
             observation_layout: ObservationLayout::reach(),
             weights: "actor.bpk".into(),
+            weights_sha256: None,
             env: serde_json::json!({}),
             recipe: serde_json::json!({}),
             git_commit: "test".into(),
@@ -461,6 +517,68 @@ mod tests {
             policy.act(&wrong),
             Err(PolicyError::Observation { .. })
         ));
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn altered_weights_are_refused_by_length_and_by_digest() {
+        let device = Device::flex();
+        let mut m = meta("deterministic", vec![32, 32]);
+        let bytes = ActorNet::new(&m.network, &device, 5)
+            .unwrap()
+            .to_bytes()
+            .unwrap();
+        let json = serde_json::to_string(&m).unwrap();
+        // Bytes inserted inside the last tensor's data (the long fuzz's finding: 174 bytes at
+        // 85 % of a shipped actor.bpk), or appended: burn's reader takes both.
+        let at = bytes.len() * 85 / 100;
+        let mut inserted = bytes[..at].to_vec();
+        inserted.extend_from_slice(&[0x5a; 174]);
+        inserted.extend_from_slice(&bytes[at..]);
+        let mut appended = bytes.clone();
+        appended.extend_from_slice(b"trailing");
+        for altered in [&inserted, &appended] {
+            match Policy::from_parts(&json, altered, &device) {
+                Err(PolicyError::Weights { reason }) => {
+                    assert!(reason.contains("bytes inserted or appended"), "{reason}");
+                }
+                other => panic!("{} bytes loaded: {other:?}", altered.len()),
+            }
+        }
+        // One weight changed: the length is right; only the digest tells.
+        let mut flipped = bytes.clone();
+        flipped[at] ^= 0x40;
+        assert!(Policy::from_parts(&json, &flipped, &device).is_ok());
+        m.weights_sha256 = Some(weights_sha256(&bytes));
+        let json = serde_json::to_string(&m).unwrap();
+        assert!(json.contains(&weights_sha256(&bytes)));
+        assert!(Policy::from_parts(&json, &bytes, &device).is_ok());
+        // Hex digits in either case.
+        let upper = m.clone();
+        let upper = PolicyMeta {
+            weights_sha256: Some(weights_sha256(&bytes).to_uppercase()),
+            ..upper
+        };
+        let upper = serde_json::to_string(&upper).unwrap();
+        assert!(Policy::from_parts(&upper, &bytes, &device).is_ok());
+        match Policy::from_parts(&json, &flipped, &device) {
+            Err(e @ PolicyError::WeightsDigest { .. }) => {
+                assert!(e.to_string().contains("corrupt"), "{e}");
+            }
+            other => panic!("a changed weight loaded: {other:?}"),
+        }
+        for bad in ["abc", &"g".repeat(64)] {
+            m.weights_sha256 = Some(bad.to_owned());
+            let json = serde_json::to_string(&m).unwrap();
+            assert!(matches!(
+                Policy::from_parts(&json, &bytes, &device),
+                Err(PolicyError::Meta { .. })
+            ));
+        }
+        // A well-known vector: SHA-256 of "abc".
+        assert_eq!(
+            weights_sha256(b"abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
     }
 
     #[wasm_bindgen_test(unsupported = test)]

@@ -127,6 +127,8 @@ pub fn export(
         .context("model")?
         .join(&meta.weights);
     let weights = run::read_capped(&weights_path, evaluate::MAX_POLICY_FILE_BYTES)?;
+    // (Models written before policy.json recorded it get their digest here.)
+    meta.weights_sha256 = Some(policy::weights_sha256(&weights));
     write_atomic(&out.join(&meta.weights), &weights)?;
     write_atomic(
         &out.join("policy.json"),

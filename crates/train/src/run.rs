@@ -355,6 +355,7 @@ pub fn write_model(
         network,
         observation_layout: trainer.layout().clone(),
         weights: "actor.bpk".into(),
+        weights_sha256: Some(policy::weights_sha256(&weights)),
         // The environment as it runs (E3 forces swept checks whatever the settings asked).
         env: trainer.env().descriptor().to_json(),
         recipe: serde_json::json!({

@@ -86,6 +86,14 @@ fn fingerprint(dir: &Path) -> Vec<(String, Vec<u8>)> {
                 // Provenance fields that name the moment or the wall time.
                 let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
                 strip_times(&mut v);
+                // The weights' digest covers the per-process parameter ids too: it must be
+                // the file's, and is compared as the digest of the masked file.
+                if let Some(digest) = v.get("weights_sha256").and_then(|d| d.as_str()) {
+                    let mut weights = std::fs::read(sub.join("actor.bpk")).unwrap();
+                    assert_eq!(digest, policy::weights_sha256(&weights), "{name}");
+                    mask_param_ids(&mut weights);
+                    v["weights_sha256"] = policy::weights_sha256(&weights).into();
+                }
                 bytes = serde_json::to_vec(&v).unwrap();
             }
             out.push((name, bytes));
