@@ -35,3 +35,23 @@ fn mutants_of_every_input_give_a_value_or_a_typed_error() {
     }
     let _ = std::panic::take_hook();
 }
+
+/// The long fuzz's findings (`tests/fuzz_regressions/`, its README says what each was), each
+/// replayed through the target it was found on: no panic, and the verdict it must now get
+/// (`false`: refused with a typed error).
+#[wasm_bindgen_test(unsupported = test)]
+fn every_regression_input_gets_its_verdict() {
+    let regressions: [(&str, &[u8], bool); 1] = [(
+        "policy.json + weights",
+        include_bytes!("../fuzz_regressions/policy_json___weights-inserted_bytes.bin"),
+        false,
+    )];
+    let targets = reachlab_tests::fuzz::targets();
+    for (name, input, accepted) in regressions {
+        let target = targets
+            .iter()
+            .find(|t| t.name == name)
+            .unwrap_or_else(|| panic!("no fuzz target `{name}`"));
+        assert_eq!((target.run)(input), accepted, "{name}: {} bytes", input.len());
+    }
+}
