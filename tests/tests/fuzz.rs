@@ -52,6 +52,11 @@ fn every_regression_input_gets_its_verdict() {
             .iter()
             .find(|t| t.name == name)
             .unwrap_or_else(|| panic!("no fuzz target `{name}`"));
-        assert_eq!((target.run)(input), accepted, "{name}: {} bytes", input.len());
+        assert_eq!(
+            (target.run)(input),
+            accepted,
+            "{name}: {} bytes",
+            input.len()
+        );
     }
 }
