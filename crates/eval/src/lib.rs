@@ -240,6 +240,8 @@ mod tests {
         meta.observation_layout.observation_dim = 4;
         let actor = policy::ActorNet::new(&meta.network, &device, 1).unwrap();
         let bytes = actor.to_bytes().unwrap();
+        // (New weights: the shipped file's digest no longer names them.)
+        meta.weights_sha256 = Some(policy::weights_sha256(&bytes));
         let json = serde_json::to_string(&meta).unwrap();
         assert!(matches!(
             load_policy(&json, &bytes, &device),

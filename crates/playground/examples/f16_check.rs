@@ -47,7 +47,12 @@ fn main() -> Result<(), Box<dyn Error>> {
             ActorNet::Deterministic(a) => ActorNet::Deterministic(a.clone().map(&mut Half)),
             ActorNet::Gaussian(a) => ActorNet::Gaussian(a.clone().map(&mut Half)),
         };
-        let (half, mut half_env) = eval::load_policy(&json, &half.to_bytes()?, &device)?;
+        // Other weights than the file's: their own digest in the metadata.
+        let half_bytes = half.to_bytes()?;
+        let mut half_meta = full.meta().clone();
+        half_meta.weights_sha256 = Some(policy::weights_sha256(&half_bytes));
+        let half_json = serde_json::to_string(&half_meta)?;
+        let (half, mut half_env) = eval::load_policy(&half_json, &half_bytes, &device)?;
         let (m_full, eps_full) = eval::evaluate(&full, &mut env, 1000, 100_000)?;
         let (m_half, eps_half) = eval::evaluate(&half, &mut half_env, 1000, 100_000)?;
         let changed = eps_full
