@@ -4,6 +4,7 @@ import fs from 'node:fs';
 import http from 'node:http';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { after, before } from 'node:test';
 import { chromium } from 'playwright-core';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -144,4 +145,26 @@ export async function settled(page, timeout = 30_000) {
     { timeout },
   );
   return state(page);
+}
+
+/** The backend a suite run is for (`REACHLAB_E2E_BACKEND`, WebGL2 by default). */
+export const backend = process.env.REACHLAB_E2E_BACKEND ?? 'webgl2';
+
+/** The suite's site server and browser, set by the hooks `useSiteAndBrowser` registers (live
+ * bindings: a test file that imports them sees them once its `before` has run). */
+export let server;
+export let browser;
+
+/** Registers the hooks every suite file shares: before its tests, serve the built site and
+ * launch Chromium on `backend` (and make the artifacts folder); after them, close both. */
+export function useSiteAndBrowser() {
+  before(async () => {
+    server = await serveSite();
+    browser = await launch(backend);
+    fs.mkdirSync(artifactsDir, { recursive: true });
+  });
+  after(async () => {
+    await browser?.close();
+    await server?.close();
+  });
 }

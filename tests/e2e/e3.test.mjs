@@ -4,23 +4,11 @@
 //
 //   REACHLAB_E2E_BACKEND=webgl2|webgpu node --test e3.test.mjs
 import assert from 'node:assert/strict';
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 
-import { launch, openPage, serveSite, settled, state } from './browser.mjs';
+import { backend, browser, openPage, server, settled, state, useSiteAndBrowser } from './browser.mjs';
 
-const backend = process.env.REACHLAB_E2E_BACKEND ?? 'webgl2';
-let server;
-let browser;
-
-before(async () => {
-  server = await serveSite();
-  browser = await launch(backend);
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+useSiteAndBrowser();
 
 const sub = (a, b) => a.map((v, i) => v - b[i]);
 const add = (a, b) => a.map((v, i) => v + b[i]);

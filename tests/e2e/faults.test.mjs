@@ -10,23 +10,11 @@
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 
-import { launch, message, nextFrame, openPage, serveSite, settled, siteDir, state } from './browser.mjs';
+import { backend, browser, message, nextFrame, openPage, server, serveSite, settled, siteDir, state, useSiteAndBrowser } from './browser.mjs';
 
-const backend = process.env.REACHLAB_E2E_BACKEND ?? 'webgl2';
-let server;
-let browser;
-
-before(async () => {
-  server = await serveSite();
-  browser = await launch(backend);
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+useSiteAndBrowser();
 
 /** `MAX_POLICY_FILE_BYTES` (crates/playground/src/catalog.rs). */
 const MAX_POLICY_FILE_BYTES = 16 << 20;

@@ -9,24 +9,11 @@
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 
-import { artifactsDir, launch, message, nextFrame, openPage, serveSite, state } from './browser.mjs';
+import { artifactsDir, backend, browser, message, nextFrame, openPage, server, state, useSiteAndBrowser } from './browser.mjs';
 
-const backend = process.env.REACHLAB_E2E_BACKEND ?? 'webgl2';
-let server;
-let browser;
-
-before(async () => {
-  server = await serveSite();
-  browser = await launch(backend);
-  fs.mkdirSync(artifactsDir, { recursive: true });
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+useSiteAndBrowser();
 
 const distance = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 

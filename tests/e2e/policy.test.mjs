@@ -11,25 +11,13 @@
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 
-import { artifactsDir, launch, message, openPage, serveSite, settled, siteDir, state } from './browser.mjs';
+import { artifactsDir, backend, browser, message, openPage, server, settled, siteDir, state, useSiteAndBrowser } from './browser.mjs';
 
-const backend = process.env.REACHLAB_E2E_BACKEND ?? 'webgl2';
 const expectedPath = process.env.REACHLAB_E2E_EXPECTED ?? path.join(artifactsDir, 'expected.json');
-let server;
-let browser;
 
-before(async () => {
-  server = await serveSite();
-  browser = await launch(backend);
-  fs.mkdirSync(artifactsDir, { recursive: true });
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+useSiteAndBrowser();
 
 const sub = (a, b) => a.map((v, i) => v - b[i]);
 const add = (a, b) => a.map((v, i) => v + b[i]);

@@ -10,25 +10,13 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 
-import { artifactsDir, launch, message, openPage, serveSite, state } from './browser.mjs';
+import { artifactsDir, backend, browser, message, openPage, server, state, useSiteAndBrowser } from './browser.mjs';
 
-const backend = process.env.REACHLAB_E2E_BACKEND ?? 'webgl2';
 const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
-let server;
-let browser;
 
-before(async () => {
-  server = await serveSite();
-  browser = await launch(backend);
-  fs.mkdirSync(artifactsDir, { recursive: true });
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+useSiteAndBrowser();
 
 /** Every file under `dir` (relative to the repository), `{ path, bytes: number[] }`, the paths
  * starting with the folder's own name (as a dropped folder gives them). */

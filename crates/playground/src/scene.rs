@@ -20,7 +20,7 @@ use std::sync::Arc;
 
 use eval::Outcome;
 use glam::{DAffine3, DMat4, DVec3, Mat4, Quat, Vec3};
-use kinematics::{Frames, Geometry, Robot};
+use kinematics::{Frames, Geometry, Robot, Visual};
 use render::mesh::MeshData;
 use render::{CameraMatrices, Color, Grid, Line, MeshId, MeshInstance, Scene, Shape, WireBox};
 use robots::{Aabb, EnvSpec};
@@ -147,13 +147,9 @@ pub fn urdf_visuals(robot: &Robot, frames: &Frames, meshes: &[VisualMesh], scene
         let (Some((id, data)), Geometry::Mesh { scale, .. }) = (mesh, &visual.geometry) else {
             continue;
         };
-        let Some(frame) = frames.get(visual.frame) else {
+        let Some((pose, color)) = placed(visual, frames) else {
             continue;
         };
-        let pose = frame * visual.offset;
-        let color = visual
-            .rgba
-            .map_or(DEFAULT_VISUAL, |c| c.map(|v| v.clamp(0.0, 1.0) as f32));
         scene.meshes.push(MeshInstance {
             shape: Shape::Custom(*id),
             transform: affine_to_mat4(&pose) * Mat4::from_scale(scale.as_vec3()),
@@ -315,6 +311,16 @@ pub fn bounding_size(geometry: &Geometry) -> Option<DVec3> {
     }
 }
 
+/// Where `visual` is drawn (its frame in `frames`, then its offset) and in what colour (its
+/// URDF colour, clamped, else [`DEFAULT_VISUAL`]); `None` when `frames` lacks its frame.
+fn placed(visual: &Visual, frames: &Frames) -> Option<(DAffine3, Color)> {
+    let pose = frames.get(visual.frame)? * visual.offset;
+    let color = visual
+        .rgba
+        .map_or(DEFAULT_VISUAL, |c| c.map(|v| v.clamp(0.0, 1.0) as f32));
+    Some((pose, color))
+}
+
 /// Appends one mesh per drawable visual of `robot`'s URDF, placed by `frames` (the URDF's
 /// own look; the page draws [`crate::look`]'s instead). Visuals on a frame that `frames` lacks
 /// (frames of another robot) are skipped.
@@ -323,13 +329,9 @@ pub fn robot_meshes(robot: &Robot, frames: &Frames, out: &mut Vec<MeshInstance>)
         let Some((shape, scale)) = shape_of(&visual.geometry) else {
             continue;
         };
-        let Some(frame) = frames.get(visual.frame) else {
+        let Some((pose, color)) = placed(visual, frames) else {
             continue;
         };
-        let pose = frame * visual.offset;
-        let color = visual
-            .rgba
-            .map_or(DEFAULT_VISUAL, |c| c.map(|v| v.clamp(0.0, 1.0) as f32));
         out.push(MeshInstance {
             shape,
             transform: affine_to_mat4(&pose) * Mat4::from_scale(scale),
