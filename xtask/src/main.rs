@@ -34,11 +34,14 @@ cargo xtask <command>
                   --update-screenshot writes docs/screenshot.png from the WebGL2 run
   bench-web [--no-install]
                   build the site and print its budgets: weight, first frame, frame times
-  python [--bench]
+  python [--bench | --bench-sb3]
                   the Python package: a venv under the target dir (pinned maturin, numpy,
-                  gymnasium), the wheel built and installed, its tests (check_env on every
-                  robot x env, bit equality with the Rust env, the vector env, bad input);
-                  --bench builds a release wheel and prints steps/s instead
+                  gymnasium, onnxruntime), the wheel built and installed, its tests (check_env
+                  on every robot x env, bit equality with the Rust env, the vector env, bad
+                  input, every pretrained actor's ONNX export through onnxruntime);
+                  --bench builds a release wheel and prints steps/s instead; --bench-sb3
+                  installs Stable-Baselines3 and PyTorch (~5 GB, a venv of their own) and
+                  prints SB3 TD3's training steps/s on reachlab's env beside reachlab's trainer
   soak [--steps N] [--seed S]
                   random and adversarial actions and setters on every robot x E1/E2/E3 x the
                   paper's and the safe configuration, invariants checked after every call
@@ -154,7 +157,16 @@ fn main() -> Result<()> {
         ),
         "bench-web" => web::bench(&root(), !has_flag(&args, "--no-install")),
         "setup" => test::setup(&root()),
-        "python" => python::run(&root(), has_flag(&args, "--bench")),
+        "python" => python::run(
+            &root(),
+            if has_flag(&args, "--bench-sb3") {
+                python::Mode::BenchSb3
+            } else if has_flag(&args, "--bench") {
+                python::Mode::Bench
+            } else {
+                python::Mode::Test
+            },
+        ),
         "fuzz" | "soak" => tests_bin(command, &args[1..]),
         "help" | "--help" | "-h" => {
             print!("{HELP}");

@@ -100,7 +100,7 @@ pub fn run(root: &Path, args: &[String]) -> Result<()> {
     tools::run(native.current_dir(root))?;
 
     // After the native tests, whose build of the env crates the wheel and the trace reuse.
-    python::run(root, false)?;
+    python::run(root, python::Mode::Test)?;
 
     let mut wasm = Command::new("cargo");
     wasm.args(["test", "--target", "wasm32-unknown-unknown", "--release"]);

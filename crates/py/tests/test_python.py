@@ -1,10 +1,12 @@
 """The reachlab wheel's tests (run by `cargo xtask test` and `cargo xtask python`).
 
-    python crates/py/tests/test_python.py TRACE.json
+    python crates/py/tests/test_python.py TRACE.json ONNX_CASES.json
 
 TRACE.json is written by the Rust env itself (`cargo run -p reachlab-py --example trace`): the
-Python env must reproduce it bit for bit. Plain asserts: numpy and gymnasium are the only
-dependencies.
+Python env must reproduce it bit for bit. ONNX_CASES.json is written by `train onnx --out DIR
+--cases ONNX_CASES.json`: every pretrained actor as ONNX, with seeded inputs and burn's actions,
+which onnxruntime must reproduce to 1e-6. Plain asserts: numpy, gymnasium and onnxruntime are the
+only dependencies.
 """
 
 from __future__ import annotations
@@ -239,16 +241,116 @@ def test_bad_input() -> None:
     print("  bad input: Python exceptions with clear messages")
 
 
+def test_onnx(cases: list[dict[str, Any]]) -> None:
+    """Every pretrained actor's ONNX export, run by onnxruntime, gives burn's actions to 1e-6
+    (and the displacement in metres); OnnxPolicy rebuilds each E1 TD3 actor's env from the file
+    alone and reaches >= 95 % of 20 seeded targets with it; files that are not reachlab actors
+    and malformed observations are refused with clear errors."""
+    import onnxruntime
+
+    from reachlab.onnx import OnnxPolicy
+
+    assert cases, "no ONNX cases"
+    worst = 0.0
+    for c in cases:
+        session = onnxruntime.InferenceSession(c["onnx"], providers=["CPUExecutionProvider"])
+        x = np.asarray(c["inputs"], dtype=np.float32).reshape(-1, c["input_dim"])
+        action, displacement = session.run(["action", "displacement"], {"obs": x})
+        burn = np.asarray(c["action"], dtype=np.float32).reshape(action.shape)
+        err = float(np.abs(action - burn).max())
+        assert err <= 1e-6, f"{c['onnx']}: onnxruntime differs from burn by {err:e}"
+        scale = np.float32(c["action_step_factor"])
+        d_err = float(np.abs(displacement - burn * scale).max())
+        assert d_err <= 1e-6 * scale, f"{c['onnx']}: displacement off by {d_err:e} m"
+        worst = max(worst, err)
+    reached = {}
+    for c in cases:
+        path = c["onnx"].replace("\\", "/")
+        if "/e1/td3/" not in path:
+            continue
+        policy = OnnxPolicy(c["onnx"])
+        assert len(policy.input_columns) == c["input_dim"]
+        env = policy.make_env()
+        successes = 0
+        for episode in range(20):
+            obs, _ = env.reset(seed=7 + episode)
+            while True:
+                obs, _, terminated, truncated, info = env.step(policy.predict(obs))
+                if terminated or truncated:
+                    successes += bool(info.get("is_success"))
+                    break
+        reached[policy.policy["env"]["robot"]] = successes / 20
+    assert len(reached) == 6, reached
+    assert all(r >= 0.95 for r in reached.values()), reached
+    # Batches and single observations; bad observations and foreign files are refused.
+    policy = OnnxPolicy(next(c["onnx"] for c in cases if "/ur3/e1/td3/" in c["onnx"]))
+    obs, _ = policy.make_env().reset(seed=1)
+    batch = {k: np.stack([v, v]) for k, v in obs.items()}
+    assert policy.predict(obs).shape == (3,)
+    assert np.array_equal(policy.predict(batch)[1], policy.predict(obs))
+    raises(ValueError, "desired_goal must end in 3", lambda: policy.predict({**obs, "desired_goal": np.zeros(2)}))
+    raises(KeyError, "observation", lambda: policy.predict({"achieved_goal": obs["achieved_goal"]}))
+    raises(ValueError, "batch size", lambda: policy.predict({**obs, "achieved_goal": np.zeros((2, 3))}))
+    with open(policy.path, "rb") as f:
+        model = f.read()
+    import os
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        foreign = os.path.join(tmp, "foreign.onnx")
+        with open(foreign, "wb") as f:
+            f.write(without_field(model, 14))  # ModelProto.metadata_props
+        raises(ValueError, "not a reachlab actor", lambda: OnnxPolicy(foreign))
+    print(f"onnx: {len(cases)} actors within {worst:.1e} of burn; E1 TD3 from the file alone: {reached}")
+
+
+def varint(data: bytes, i: int) -> tuple[int, int]:
+    """The protobuf varint at ``data[i:]`` and the index after it."""
+    value, shift = 0, 0
+    while True:
+        b = data[i]
+        value |= (b & 0x7F) << shift
+        i, shift = i + 1, shift + 7
+        if b < 0x80:
+            return value, i
+
+
+def without_field(message: bytes, number: int) -> bytes:
+    """A protobuf message with every top-level field ``number`` removed (wire format only)."""
+    out, i = bytearray(), 0
+    while i < len(message):
+        start = i
+        key, i = varint(message, i)
+        wire = key & 7
+        if wire == 0:
+            _, i = varint(message, i)
+        elif wire == 1:
+            i += 8
+        elif wire == 2:
+            length, i = varint(message, i)
+            i += length
+        elif wire == 5:
+            i += 4
+        else:
+            raise ValueError(f"wire type {wire}")
+        if key >> 3 != number:
+            out += message[start:i]
+    return bytes(out)
+
+
 def main() -> None:
-    if len(sys.argv) != 2:
+    if len(sys.argv) != 3:
         sys.exit(__doc__)
     with open(sys.argv[1]) as f:
         traces = json.load(f)
+    with open(sys.argv[2]) as f:
+        onnx_cases = json.load(f)
     start = time.perf_counter()
     test_bad_input()
     test_check_env()
     test_bit_equality(traces)
     test_vector_env()
+    test_onnx(onnx_cases)
     print(f"python tests passed ({time.perf_counter() - start:.1f} s)")
 
 

@@ -6,6 +6,7 @@ pub mod custom;
 pub mod evaluate;
 pub mod metrics;
 pub mod obstacles;
+pub mod onnx;
 pub mod paper;
 pub mod plot;
 pub mod run;

@@ -145,6 +145,24 @@ enum Command {
         /// Seed of the first target.
         #[arg(long, default_value_t = 1000)]
         seed: u64,
+        /// Also write the actor as ONNX (`actor.onnx`, checked against burn with tract).
+        #[arg(long)]
+        onnx: bool,
+    },
+    /// Write policies' actors as ONNX (`actor.onnx` beside each policy.json: Gemm/Relu/Tanh, the
+    /// action scaling and the observation layout inside), each run with tract and checked
+    /// against burn to 1e-6.
+    Onnx {
+        /// Policy folders (default: every folder under pretrained/ holding a policy.json).
+        dirs: Vec<PathBuf>,
+        /// Write the files under this folder instead (`<out>/<robot>/<env>/<algo>/actor.onnx`
+        /// for pretrained policies, `<out>/<folder name>/actor.onnx` for others).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Also write seeded inputs and burn's actions for every export (JSON), for other
+        /// runtimes to compare against (the Python tests' onnxruntime).
+        #[arg(long)]
+        cases: Option<PathBuf>,
     },
     /// Benchmark figures of the learning side (ms per update next to this machine's matmul
     /// throughput, training throughput, wall time to a 0.98 success rate).
@@ -472,6 +490,7 @@ fn main() -> Result<()> {
             out,
             episodes,
             seed,
+            onnx,
         }) => {
             let record = train::run::read_record(&run_dir.join("run.toml"))?;
             let s = &record.settings;
@@ -484,12 +503,63 @@ fn main() -> Result<()> {
             });
             let (figures, log) = train::export(&run_dir, &out, episodes, seed)?;
             println!("exported to {}", out.display());
+            if onnx {
+                let check = train::onnx::write_beside(&out)?;
+                println!(
+                    "wrote {} (largest difference to burn: {:e})",
+                    out.join(train::onnx::ONNX_FILE).display(),
+                    check.max_action_error
+                );
+            }
             println!(
                 "{}",
                 serde_json::to_string_pretty(
                     &serde_json::json!({"random_targets": figures, "training_log": log})
                 )?
             );
+        }
+        Some(Command::Onnx { dirs, out, cases }) => {
+            let pretrained = repo_root()
+                .join("pretrained")
+                .canonicalize()
+                .context("finding pretrained/")?;
+            let dirs = if dirs.is_empty() {
+                train::onnx::policy_dirs(&pretrained)?
+            } else {
+                dirs
+            };
+            if dirs.is_empty() {
+                bail!("no policy folders to export");
+            }
+            let mut all = Vec::new();
+            for dir in &dirs {
+                let dest = match &out {
+                    None => dir.join(train::onnx::ONNX_FILE),
+                    Some(out) => {
+                        let full = dir.canonicalize().unwrap_or_else(|_| dir.clone());
+                        let rel = full.strip_prefix(&pretrained).map_or_else(
+                            |_| PathBuf::from(full.file_name().unwrap_or_default()),
+                            Path::to_path_buf,
+                        );
+                        out.join(rel).join(train::onnx::ONNX_FILE)
+                    }
+                };
+                let check = train::onnx::write(dir, &dest)?;
+                println!(
+                    "{}: {} rows, largest difference to burn {:.1e} (action), {:.1e} m (displacement)",
+                    dest.display(),
+                    check.rows,
+                    check.max_action_error,
+                    check.max_displacement_error
+                );
+                if cases.is_some() {
+                    all.push(train::onnx::case(dir, &dest)?);
+                }
+            }
+            if let Some(path) = cases {
+                train::run::write_atomic(&path, serde_json::to_string(&all)?.as_bytes())?;
+                println!("wrote {} cases to {}", all.len(), path.display());
+            }
         }
         Some(Command::Bench { quick }) => train::bench::run(quick)?,
         Some(Command::Derive {

@@ -292,3 +292,61 @@ fn pairs_judges_ik_and_policies_on_the_same_obstacles() {
     let (ok, out) = run(&["pairs", "--robot", "kuka"]);
     assert!(!ok && out.contains("kuka"), "{out}");
 }
+
+/// `train onnx`: every pretrained actor as ONNX, each run with tract and checked against burn
+/// to 1e-6 by the command itself; the files land under `--out` in the pretrained tree's shape,
+/// the cases file holds burn's actions for other runtimes, and a folder without a policy is a
+/// clear error.
+#[test]
+fn every_pretrained_actor_exports_to_onnx_that_tract_runs_as_burn_does() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../pretrained");
+    let mut found = Vec::new();
+    policies(&root, &mut found);
+    let out = scratch("onnx");
+    let cases = out.join("cases.json");
+    let (ok, text) = run(&[
+        "onnx",
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--cases",
+        cases.to_str().expect("utf-8"),
+    ]);
+    assert!(ok, "{text}");
+    assert_eq!(
+        text.matches("largest difference to burn").count(),
+        found.len(),
+        "{text}"
+    );
+    for dir in &found {
+        let rel = dir.strip_prefix(&root).expect("under pretrained");
+        let file = out.join(rel).join("actor.onnx");
+        assert!(file.is_file(), "{} missing\n{text}", file.display());
+        let weights = std::fs::metadata(dir.join("actor.bpk"))
+            .expect("weights")
+            .len();
+        let onnx = std::fs::metadata(&file).expect("onnx").len();
+        // Same floats (the ONNX file skips log σ for SAC), plus the graph and metadata.
+        assert!(onnx > weights / 2, "{}: {onnx} bytes", file.display());
+    }
+    let cases: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&cases).expect("cases")).expect("json");
+    let cases = cases.as_array().expect("array");
+    assert_eq!(cases.len(), found.len());
+    for c in cases {
+        let rows = c["inputs"].as_array().expect("inputs").len()
+            / c["input_dim"].as_u64().expect("dim") as usize;
+        assert_eq!(rows, 64);
+        assert_eq!(
+            c["action"].as_array().expect("action").len(),
+            rows * c["action_dim"].as_u64().expect("dim") as usize
+        );
+    }
+
+    let empty = scratch("onnx-empty");
+    std::fs::create_dir_all(&empty).expect("mkdir");
+    let (ok, text) = run(&["onnx", empty.to_str().expect("utf-8")]);
+    assert!(!ok);
+    assert!(text.contains("loading the policy in"), "{text}");
+    let _ = std::fs::remove_dir_all(&out);
+    let _ = std::fs::remove_dir_all(&empty);
+}
