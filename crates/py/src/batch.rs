@@ -19,17 +19,33 @@ pub struct Slot {
     /// The environment's previous step ended its episode, so this step reset it and ignored its
     /// action (gymnasium's `NEXT_STEP` autoreset).
     pub reset: bool,
+    /// `SAME_STEP` autoreset: this step ended the episode, whose last observation and info are
+    /// these; `obs` and `info` above are the reset's that followed in the same step.
+    pub final_step: Option<(GoalObs, ReachInfo)>,
 }
 
-/// N environments of one description, stepped together: gymnasium 1.x's `NEXT_STEP` autoreset
-/// (an environment whose episode ended is reset by the next `step`, which ignores its action and
-/// reports reward 0, neither terminated nor truncated, and the reset's observation and info).
+/// When an environment whose episode ended is reset (gymnasium 1.x's `AutoresetMode`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Autoreset {
+    /// By the next `step`, which ignores its action (gymnasium's default).
+    #[default]
+    NextStep,
+    /// In the step that ended it: the slot reports the step's reward and flags, the reset's
+    /// observation and info, and the episode's last ones in [`Slot::final_step`].
+    SameStep,
+}
+
+/// N environments of one description, stepped together. By default gymnasium 1.x's
+/// `NEXT_STEP` autoreset (an environment whose episode ended is reset by the next `step`, which
+/// ignores its action and reports reward 0, neither terminated nor truncated, and the reset's
+/// observation and info); [`Autoreset::SameStep`] on request.
 #[derive(Debug, Clone)]
 pub struct EnvBatch {
     envs: Vec<ReachEnv>,
     autoreset: Vec<bool>,
     started: bool,
     threads: usize,
+    mode: Autoreset,
 }
 
 impl EnvBatch {
@@ -49,7 +65,19 @@ impl EnvBatch {
             autoreset: vec![false; n],
             started: false,
             threads: 1,
+            mode: Autoreset::NextStep,
         })
+    }
+
+    /// Resets ended episodes as `mode` says.
+    pub fn with_autoreset(mut self, mode: Autoreset) -> Self {
+        self.mode = mode;
+        self
+    }
+
+    /// The autoreset mode.
+    pub fn autoreset(&self) -> Autoreset {
+        self.mode
     }
 
     /// Steps on up to `threads` threads (each a slice of the environments; at least one).
@@ -126,8 +154,9 @@ impl EnvBatch {
                 });
             }
         }
+        let mode = self.mode;
         let slots = if self.threads <= 1 {
-            step_slice(&mut self.envs, &mut self.autoreset, actions, 0)
+            step_slice(&mut self.envs, &mut self.autoreset, actions, 0, mode)
         } else {
             let chunk = n.div_ceil(self.threads);
             std::thread::scope(|scope| {
@@ -138,7 +167,7 @@ impl EnvBatch {
                     .zip(actions.chunks(3 * chunk))
                     .enumerate()
                     .map(|(k, ((envs, flags), a))| {
-                        scope.spawn(move || step_slice(envs, flags, a, k * chunk))
+                        scope.spawn(move || step_slice(envs, flags, a, k * chunk, mode))
                     })
                     .collect();
                 handles
@@ -157,13 +186,14 @@ fn step_slice(
     autoreset: &mut [bool],
     actions: &[f32],
     first: usize,
+    mode: Autoreset,
 ) -> Vec<Result<Slot, BindError>> {
     envs.iter_mut()
         .zip(autoreset)
         .zip(actions.chunks_exact(3))
         .enumerate()
         .map(|(i, ((env, reset), action))| {
-            step_one(env, reset, action).map_err(|source| BindError::InBatch {
+            step_one(env, reset, action, mode).map_err(|source| BindError::InBatch {
                 index: first + i,
                 source,
             })
@@ -171,7 +201,12 @@ fn step_slice(
         .collect()
 }
 
-fn step_one(env: &mut ReachEnv, autoreset: &mut bool, action: &[f32]) -> Result<Slot, EnvError> {
+fn step_one(
+    env: &mut ReachEnv,
+    autoreset: &mut bool,
+    action: &[f32],
+    mode: Autoreset,
+) -> Result<Slot, EnvError> {
     if *autoreset {
         let (obs, info) = env.reset(None)?;
         *autoreset = false;
@@ -182,9 +217,22 @@ fn step_one(env: &mut ReachEnv, autoreset: &mut bool, action: &[f32]) -> Result<
             truncated: false,
             info,
             reset: true,
+            final_step: None,
         });
     }
     let s = env.step(action)?;
+    if mode == Autoreset::SameStep && s.done() {
+        let (obs, info) = env.reset(None)?;
+        return Ok(Slot {
+            obs,
+            reward: s.reward,
+            terminated: s.terminated,
+            truncated: s.truncated,
+            info,
+            reset: false,
+            final_step: Some((s.obs, s.info)),
+        });
+    }
     *autoreset = s.done();
     Ok(Slot {
         obs: s.obs,
@@ -193,6 +241,7 @@ fn step_one(env: &mut ReachEnv, autoreset: &mut bool, action: &[f32]) -> Result<
         truncated: s.truncated,
         info: s.info,
         reset: false,
+        final_step: None,
     })
 }
 
@@ -242,6 +291,52 @@ mod tests {
                 }
             }
             assert!(resets > 0, "no episode ended in 150 steps");
+        }
+    }
+
+    /// Same-step autoreset: the step that ends an episode reports its reward and flags, the
+    /// reset's observation and info, and the episode's last ones beside them.
+    #[test]
+    fn same_step_autoreset_resets_in_the_ending_step() {
+        let d = EnvDescriptor::paper("ur3", EnvId::E1);
+        let n = 4;
+        for threads in [1, 2] {
+            let mut batch = EnvBatch::new(&d, n)
+                .unwrap()
+                .with_threads(threads)
+                .with_autoreset(Autoreset::SameStep);
+            assert_eq!(batch.autoreset(), Autoreset::SameStep);
+            let mut singles: Vec<_> = (0..n).map(|_| d.build().unwrap()).collect();
+            let seeds: Vec<_> = (0..n as u64).map(|i| Some(70 + i)).collect();
+            batch.reset(&seeds).unwrap();
+            for (env, seed) in singles.iter_mut().zip(&seeds) {
+                env.reset(*seed).unwrap();
+            }
+            let mut rng = SplitMix64(5);
+            let mut ends = 0;
+            for _ in 0..300 {
+                let actions: Vec<f32> = (0..3 * n).map(|_| rng.uniform()).collect();
+                let slots = batch.step(&actions).unwrap();
+                for (i, slot) in slots.iter().enumerate() {
+                    let s = singles[i].step(&actions[3 * i..3 * i + 3]).unwrap();
+                    assert!(!slot.reset);
+                    assert_eq!(slot.reward.to_bits(), s.reward.to_bits());
+                    assert_eq!(
+                        (slot.terminated, slot.truncated),
+                        (s.terminated, s.truncated)
+                    );
+                    if s.done() {
+                        let (obs, info) = singles[i].reset(None).unwrap();
+                        assert_eq!((&slot.obs, &slot.info), (&obs, &info));
+                        assert_eq!(slot.final_step, Some((s.obs, s.info)));
+                        ends += 1;
+                    } else {
+                        assert_eq!((&slot.obs, &slot.info), (&s.obs, &s.info));
+                        assert_eq!(slot.final_step, None);
+                    }
+                }
+            }
+            assert!(ends > 0, "no episode ended in 300 steps");
         }
     }
 

@@ -28,7 +28,7 @@ mod error;
 mod python;
 mod trace;
 
-pub use batch::{EnvBatch, Slot};
+pub use batch::{Autoreset, EnvBatch, Slot};
 pub use error::BindError;
 pub use trace::{SplitMix64, trace};
 

@@ -9,7 +9,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyDict};
 
-use crate::{BindError, EnvBatch};
+use crate::{Autoreset, BindError, EnvBatch};
 
 impl From<BindError> for PyErr {
     fn from(e: BindError) -> Self {
@@ -214,24 +214,70 @@ type BatchOut<'py> = (
 #[pyclass(module = "reachlab._core", name = "VecEnv")]
 struct PyVecEnv {
     batch: EnvBatch,
+    /// `SAME_STEP`: the environments the last step reset, with their episodes' last observation
+    /// and info.
+    finals: Vec<(usize, GoalObs, ReachInfo)>,
 }
+
+/// The last step's ended episodes: `(indices, observation bytes, is_success, cause,
+/// position_error bytes)`.
+type FinalsOut<'py> = (
+    Vec<usize>,
+    Bound<'py, PyByteArray>,
+    Vec<bool>,
+    Vec<Option<&'static str>>,
+    Bound<'py, PyByteArray>,
+);
 
 #[pymethods]
 impl PyVecEnv {
-    /// `n` environments of one description, stepped on up to `threads` threads.
+    /// `n` environments of one description, stepped on up to `threads` threads, reset
+    /// `next_step` (gymnasium's default) or `same_step`.
     #[new]
-    #[pyo3(signature = (robot, env, n, options = None, threads = 1))]
+    #[pyo3(signature = (robot, env, n, options = None, threads = 1, autoreset = "next_step"))]
     fn new(
         robot: &str,
         env: &str,
         n: usize,
         options: Option<&str>,
         threads: usize,
+        autoreset: &str,
     ) -> PyResult<Self> {
+        let mode = match autoreset {
+            "next_step" => Autoreset::NextStep,
+            "same_step" => Autoreset::SameStep,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "autoreset must be next_step or same_step, not {other:?}"
+                )));
+            }
+        };
         let d = descriptor(robot, env, options)?;
         Ok(Self {
-            batch: EnvBatch::new(&d, n)?.with_threads(threads),
+            batch: EnvBatch::new(&d, n)?
+                .with_threads(threads)
+                .with_autoreset(mode),
+            finals: Vec::new(),
         })
+    }
+
+    /// The episodes the last step ended and reset (`same_step` only; empty otherwise).
+    fn finals<'py>(&self, py: Python<'py>) -> FinalsOut<'py> {
+        let (mut obs, mut errors) = (Vec::new(), Vec::new());
+        for (_, o, info) in &self.finals {
+            push_obs(&mut obs, o);
+            errors.extend_from_slice(&info.position_error.to_ne_bytes());
+        }
+        (
+            self.finals.iter().map(|(i, _, _)| *i).collect(),
+            PyByteArray::new(py, &obs),
+            self.finals.iter().map(|(_, _, i)| i.is_success).collect(),
+            self.finals
+                .iter()
+                .map(|(_, _, i)| i.cause.map(|c| c.as_str()))
+                .collect(),
+            PyByteArray::new(py, &errors),
+        )
     }
 
     /// Resets every environment (`seeds[i]`, `None` continues its stream): observation bytes
@@ -243,6 +289,7 @@ impl PyVecEnv {
     ) -> PyResult<(Bound<'py, PyByteArray>, Vec<bool>, Bound<'py, PyByteArray>)> {
         let batch = &mut self.batch;
         let out = py.detach(|| batch.reset(&seeds))?;
+        self.finals.clear();
         let (mut obs, mut errors) = (Vec::new(), Vec::new());
         for (o, info) in &out {
             push_obs(&mut obs, o);
@@ -261,7 +308,12 @@ impl PyVecEnv {
     fn step<'py>(&mut self, py: Python<'py>, actions: &[u8]) -> PyResult<BatchOut<'py>> {
         let actions = floats("actions", actions)?;
         let batch = &mut self.batch;
-        let slots = py.detach(|| batch.step(&actions))?;
+        let mut slots = py.detach(|| batch.step(&actions))?;
+        self.finals = slots
+            .iter_mut()
+            .enumerate()
+            .filter_map(|(i, s)| s.final_step.take().map(|(o, info)| (i, o, info)))
+            .collect();
         let (mut obs, mut rewards, mut errors) = (Vec::new(), Vec::new(), Vec::new());
         for s in &slots {
             push_obs(&mut obs, &s.obs);

@@ -179,7 +179,67 @@ def test_vector_env() -> None:
                 assert np.array_equal(info["is_success"], i_ref["is_success"])
         assert ends > 0
         sync.close()
-    print("  vector env equals SyncVectorEnv x16 (1 and 2 threads, gymnasium.make_vec)")
+    same_step_ends = test_same_step()
+    print(
+        "  vector env equals SyncVectorEnv x16 (1 and 2 threads, gymnasium.make_vec; NEXT_STEP, "
+        f"and SAME_STEP with {same_step_ends} episode ends)"
+    )
+
+
+def test_same_step() -> int:
+    """SAME_STEP autoreset equals SyncVectorEnv's: the ending step's reward and flags, the reset's
+    observation, and the episode's last observation and info under final_obs / final_info."""
+    total = 0
+    for robot, name in [("ur3", "e1"), ("abb_irb_120", "e3")]:
+        n = 8
+        mode = AutoresetMode.SAME_STEP
+        sync = SyncVectorEnv([lambda: reachlab.make(robot, name) for _ in range(n)], autoreset_mode=mode)
+        vecs = [
+            reachlab.make_vec(robot, name, n, autoreset_mode=mode),
+            reachlab.make_vec(robot, name, n, threads=2, autoreset_mode="SameStep"),
+            gymnasium.make_vec(
+                reachlab.env_id(robot, name), num_envs=n, autoreset_mode=mode
+            ),
+        ]
+        for v in vecs:
+            assert v.metadata["autoreset_mode"] == mode
+        ref, _ = sync.reset(seed=11)
+        for v in vecs:
+            v.reset(seed=11)
+        rng = np.random.default_rng(4)
+        for k in range(200):
+            actions = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
+            steer = (ref["desired_goal"] - ref["achieved_goal"]) / 0.04
+            actions[::2] = np.clip(steer[::2], -1, 1)
+            ref, r_ref, te_ref, tr_ref, i_ref = sync.step(actions)
+            ended = te_ref | tr_ref
+            total += int(ended.sum())
+            for v in vecs:
+                obs, r, te, tr, info = v.step(actions)
+                where = f"{robot} {name} step {k}"
+                for key in ref:
+                    assert np.array_equal(obs[key].view(np.uint32), ref[key].view(np.uint32)), where
+                assert np.array_equal(r, r_ref) and np.array_equal(te, te_ref), where
+                assert np.array_equal(tr, tr_ref), where
+                assert np.array_equal(info["is_success"], i_ref["is_success"]), where
+                if not ended.any():
+                    assert "final_obs" not in info and "final_obs" not in i_ref, where
+                    continue
+                assert np.array_equal(info["_final_obs"], i_ref["_final_obs"]), where
+                for i in np.flatnonzero(ended):
+                    for key in ref:
+                        mine, theirs = info["final_obs"][i][key], i_ref["final_obs"][i][key]
+                        assert np.array_equal(mine.view(np.uint32), theirs.view(np.uint32)), where
+                    for key in ("is_success", "cause"):
+                        assert info["final_info"][key][i] == i_ref["final_info"][key][i], where
+                    assert np.float32(info["final_info"]["position_error"][i]) == np.float32(
+                        i_ref["final_info"]["position_error"][i]
+                    ), where
+                assert np.array_equal(info["final_info"]["_is_success"], ended), where
+        sync.close()
+    assert total > 0
+    raises(ValueError, "not supported", lambda: reachlab.make_vec("ur3", "e1", 2, autoreset_mode=AutoresetMode.DISABLED))
+    return total
 
 
 def test_bad_input() -> None:

@@ -18,9 +18,13 @@ class ReachVectorEnv(gymnasium.vector.VectorEnv):
 
     Autoreset is gymnasium 1.x's default, ``AutoresetMode.NEXT_STEP``: the step after an
     episode ends resets that env (its action is ignored; reward 0, neither terminated nor
-    truncated; the reset's observation and info). ``threads`` > 1 steps slices of the envs on
-    that many threads. Infos are dicts of arrays (``is_success``, ``position_error``, ``cause``,
-    and ``obstacle`` in E3), each with its ``_key`` mask, as gymnasium's vector envs report them.
+    truncated; the reset's observation and info). With ``autoreset_mode=AutoresetMode.SAME_STEP``
+    the step that ends an episode resets it: it reports the step's reward and flags, the reset's
+    observation and info, and the episode's last ones in ``info["final_obs"]`` (an object array
+    of observation dicts, ``None`` for envs that did not end) and ``info["final_info"]``, as
+    gymnasium's ``SyncVectorEnv`` does. ``threads`` > 1 steps slices of the envs on that many
+    threads. Infos are dicts of arrays (``is_success``, ``position_error``, ``cause``, and
+    ``obstacle`` in E3), each with its ``_key`` mask, as gymnasium's vector envs report them.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
@@ -32,10 +36,21 @@ class ReachVectorEnv(gymnasium.vector.VectorEnv):
         num_envs: int = 1,
         threads: int = 1,
         render_mode: Optional[str] = None,
+        autoreset_mode: Union[AutoresetMode, str] = AutoresetMode.NEXT_STEP,
         **options: Any,
     ) -> None:
+        mode = AutoresetMode(autoreset_mode)
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ValueError(
+                f"autoreset_mode {mode} is not supported: NEXT_STEP (default) or SAME_STEP"
+            )
+        self._same_step = mode == AutoresetMode.SAME_STEP
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
         self._single = ReachEnv(robot, env, render_mode=render_mode, **options)
-        self._core = _core.VecEnv(robot, env, num_envs, options_json(options), threads)
+        self._core = _core.VecEnv(
+            robot, env, num_envs, options_json(options), threads,
+            "same_step" if self._same_step else "next_step",
+        )
         self.num_envs = num_envs
         self.render_mode = None
         self.single_observation_space = self._single.observation_space
@@ -103,6 +118,8 @@ class ReachVectorEnv(gymnasium.vector.VectorEnv):
             position_error=np.frombuffer(errors, dtype=np.float32).copy(),
             cause=np.array(causes, dtype=object),
         )
+        if self._same_step:
+            self._add_finals(info)
         return (
             self._obs(buf, info),
             np.frombuffer(rewards, dtype=np.float32).astype(np.float64),
@@ -110,6 +127,39 @@ class ReachVectorEnv(gymnasium.vector.VectorEnv):
             np.array(truncated, dtype=bool),
             info,
         )
+
+    def _add_finals(self, info: Info) -> None:
+        """SAME_STEP: the ended episodes' last observations and infos, keyed and masked as
+        gymnasium's ``SyncVectorEnv`` keys them (``final_obs``, ``final_info``)."""
+        index, buf, success, causes, errors = self._core.finals()
+        if not index:
+            return
+        rows = np.frombuffer(buf, dtype=np.float32).reshape(len(index), self._row)
+        ended = np.zeros(self.num_envs, dtype=bool)
+        ended[index] = True
+        final_obs = np.full(self.num_envs, None, dtype=object)
+        for k, i in enumerate(index):
+            final_obs[i] = split_obs(rows[k].copy(), self._n_obs)
+        final: Info = {}
+        columns: dict[str, np.ndarray] = {
+            "is_success": np.zeros(self.num_envs, dtype=bool),
+            "position_error": np.zeros(self.num_envs, dtype=np.float32),
+            "cause": np.full(self.num_envs, None, dtype=object),
+        }
+        columns["is_success"][index] = success
+        columns["position_error"][index] = np.frombuffer(errors, dtype=np.float32)
+        for k, i in enumerate(index):
+            columns["cause"][i] = causes[k]
+        if self._single.observes_obstacle:
+            columns["obstacle"] = np.zeros((self.num_envs, 4), dtype=np.float32)
+            columns["obstacle"][index] = rows[:, 6:10]
+        for key, value in columns.items():
+            final[key] = value
+            final[f"_{key}"] = ended.copy()
+        info["final_obs"] = final_obs
+        info["_final_obs"] = ended.copy()
+        info["final_info"] = final
+        info["_final_info"] = ended.copy()
 
     def compute_reward(
         self, achieved_goal: np.ndarray, desired_goal: np.ndarray, info: Any
