@@ -38,6 +38,7 @@ pub const WASM_NODE_PACKAGES: &[&str] = &[
     "policy",
     "eval",
     "rl",
+    "planner",
     "reachlab-tests",
     // Not `playground`: its drop logic runs natively here and as wasm in Chromium (the e2e
     // suite's `urdf.test.mjs`); building it for this Node step too took a cold CI ≈ 15 min more

@@ -1,0 +1,410 @@
+//! The reach task's scene for the planner: validity is what the environment refuses (a tool
+//! position outside the search box, a self-collision pair, the robot overlapping the obstacle's
+//! box), and the goal configuration comes from IK at the target with the home orientation.
+
+use collision::{CollisionModel, Placement};
+use geometry::{Aabb, Obstacle};
+use kinematics::glam::{DAffine3, DVec3};
+use kinematics::{Geometry, IkConfig, JointKind, MAX_DOF, Robot, ik};
+use robots::{EnvId, RobotPackage};
+use thiserror::Error;
+
+use crate::{Plan, PlanError, RrtConfig, Validity, motion_valid, rrt_connect};
+
+/// Sampling range of a continuous joint (its limits are infinite).
+const CONTINUOUS: [f64; 2] = [-std::f64::consts::PI, std::f64::consts::PI];
+
+/// Certified steps shorter than this share of a motion count as blocked (a motion that grazes
+/// a collider at a distance below what doubles can tell).
+const MIN_ADVANCE: f64 = 1e-7;
+
+/// Why a scene or a plan could not be made.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum SceneError {
+    /// The robot package has no such environment, or its colliders are unusable.
+    #[error("{0}")]
+    Setup(String),
+    /// A joint vector of the wrong length or with non-finite values.
+    #[error("bad joint vector: {0}")]
+    Joints(String),
+    /// IK did not reach the target (from the start and from home).
+    #[error("IK found no configuration at the target {target:?}")]
+    Unreachable {
+        /// The target.
+        target: [f64; 3],
+    },
+    /// The planner failed.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+}
+
+/// A robot, its collision model, the search box and an optional obstacle.
+#[derive(Debug, Clone)]
+pub struct ReachScene {
+    robot: Robot,
+    model: CollisionModel,
+    search_box: Aabb,
+    obstacle: Option<Obstacle>,
+    home: Vec<f64>,
+    orientation: DAffine3,
+    bounds: Vec<[f64; 2]>,
+    frames: [DAffine3; MAX_DOF],
+    placement: Placement,
+    /// Per joint, how far (m) any point of the robot can move per unit of that joint's motion:
+    /// 2 × the robot's largest reach for a revolute joint, 1 for a prismatic one. `None` when a
+    /// collider has no finite extent (then motions are sampled, not certified).
+    sweep_bound: Option<Vec<f64>>,
+    /// The tool position of the last state [`ReachScene::is_valid`] placed.
+    tool_at_last_check: DVec3,
+}
+
+/// An upper bound on the distance from the base to any point of the robot in any configuration:
+/// the joint and tool offsets, prismatic travel, and the largest collider's offset and extent.
+fn reach_bound(robot: &Robot) -> Option<f64> {
+    let mut chain: f64 = robot.tool().translation.length();
+    for j in robot.joints() {
+        chain += j.origin().translation.length();
+        if j.kind() == JointKind::Prismatic {
+            let l = j.limits();
+            chain += l.lower.abs().max(l.upper.abs());
+        }
+    }
+    let mut part: f64 = 0.0;
+    for c in robot.colliders() {
+        let extent = match &c.geometry {
+            Geometry::Box { size } => 0.5 * size.length(),
+            Geometry::Cylinder { radius, length } => radius.hypot(0.5 * length),
+            Geometry::Capsule { radius, length } => radius + 0.5 * length,
+            Geometry::Sphere { radius } => *radius,
+            Geometry::Mesh { .. } => return None,
+        };
+        part = part.max(c.offset.translation.length() + extent);
+    }
+    let r = chain + part;
+    r.is_finite().then_some(r)
+}
+
+impl ReachScene {
+    /// The scene of `package`'s environment `env` (its fixed obstacle, if any).
+    ///
+    /// # Errors
+    /// [`SceneError::Setup`] for an unknown environment or unusable colliders.
+    pub fn new(package: &RobotPackage, env: EnvId) -> Result<Self, SceneError> {
+        let spec = package
+            .spec
+            .env(env)
+            .map_err(|e| SceneError::Setup(e.to_string()))?;
+        let robot = package.robot.clone();
+        let model = CollisionModel::new(&robot, &package.spec.self_pairs)
+            .map_err(|e| SceneError::Setup(e.to_string()))?;
+        let home_pose = robot
+            .ee_pose(&spec.home)
+            .map_err(|e| SceneError::Setup(e.to_string()))?;
+        let bounds = robot
+            .limits()
+            .map(|l| {
+                if l.lower.is_finite() && l.upper.is_finite() {
+                    [l.lower, l.upper]
+                } else {
+                    CONTINUOUS
+                }
+            })
+            .collect();
+        let sweep_bound = reach_bound(&robot).map(|r| {
+            robot
+                .joints()
+                .iter()
+                .map(|j| match j.kind() {
+                    JointKind::Revolute => 2.0 * r,
+                    JointKind::Prismatic => 1.0,
+                })
+                .collect()
+        });
+        Ok(Self {
+            sweep_bound,
+            tool_at_last_check: home_pose.translation,
+            model,
+            search_box: spec.search_box,
+            obstacle: spec.obstacle,
+            home: spec.home.clone(),
+            orientation: DAffine3::from_mat3(home_pose.matrix3),
+            bounds,
+            frames: [DAffine3::IDENTITY; MAX_DOF],
+            placement: Placement::default(),
+            robot,
+        })
+    }
+
+    /// The same scene with `obstacle` (E3's drawn sphere, a dragged one) or none.
+    pub fn with_obstacle(mut self, obstacle: Option<Obstacle>) -> Self {
+        self.obstacle = obstacle;
+        self
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The environment's home configuration.
+    pub fn home(&self) -> &[f64] {
+        &self.home
+    }
+
+    /// The joint box the planner samples (the limits; ±π for continuous joints).
+    pub fn bounds(&self) -> &[[f64; 2]] {
+        &self.bounds
+    }
+
+    /// Whether the robot may stand at `q`: joints within limits, the tool inside the search box,
+    /// no self-collision pair touching, no collider overlapping the obstacle's box. Bad input
+    /// (wrong length, NaN) is invalid.
+    pub fn is_valid(&mut self, q: &[f64]) -> bool {
+        if !self.robot.within_limits(q) {
+            return false;
+        }
+        let Ok(ee) = self.robot.frames_into(q, &mut self.frames) else {
+            return false;
+        };
+        self.tool_at_last_check = ee.translation;
+        if !self.search_box.contains(ee.translation) {
+            return false;
+        }
+        let dof = self.robot.dof();
+        if self
+            .model
+            .place_frames(&self.robot.base(), &self.frames[..dof], &mut self.placement)
+            .is_err()
+        {
+            return false;
+        }
+        if self.model.self_collision(&self.placement).unwrap_or(true) {
+            return false;
+        }
+        match &self.obstacle {
+            Some(o) => !self
+                .model
+                .obstacle_collision(&self.placement, &o.aabb())
+                .unwrap_or(true),
+            None => true,
+        }
+    }
+
+    /// How far `q` is from anything that would make it invalid, in metres of robot motion: the
+    /// obstacle's box (distance), every self-collision pair (half their gap: both may move),
+    /// and the search box's faces (the tool's distance to them). `None` where `q` is invalid.
+    pub fn free_distance(&mut self, q: &[f64]) -> Option<f64> {
+        if !self.is_valid(q) {
+            return None;
+        }
+        let tool = self.tool_at_last_check;
+        let (lo, hi) = (self.search_box.min, self.search_box.max);
+        let mut free = (tool - lo).min_element().min((hi - tool).min_element());
+        for &(i, j) in self.model.self_pairs() {
+            free = free.min(0.5 * self.model.signed_gap(&self.placement, i, j)?);
+        }
+        if let Some(o) = &self.obstacle {
+            let (d, _) = self.model.clearance(&self.placement, &o.aabb()).ok()??;
+            free = free.min(d);
+        }
+        (free > 0.0).then_some(free)
+    }
+
+    /// The tool position at `q`.
+    ///
+    /// # Errors
+    /// [`SceneError::Joints`] for a bad joint vector.
+    pub fn tool(&self, q: &[f64]) -> Result<DVec3, SceneError> {
+        Ok(self
+            .robot
+            .ee_pose(q)
+            .map_err(|e| SceneError::Joints(e.to_string()))?
+            .translation)
+    }
+
+    /// A configuration with the tool at `target` and the home orientation, by IK from `from`
+    /// (then from home, if that fails).
+    ///
+    /// # Errors
+    /// [`SceneError::Unreachable`] when neither start converges.
+    pub fn goal_for(&self, target: DVec3, from: &[f64]) -> Result<Vec<f64>, SceneError> {
+        let pose = DAffine3 {
+            matrix3: self.orientation.matrix3,
+            translation: target,
+        };
+        for start in [from, &self.home] {
+            if let Ok(s) = ik::solve(&self.robot, &pose, start, &IkConfig::default())
+                && s.converged
+                && self.robot.within_limits(&s.theta)
+            {
+                return Ok(s.theta);
+            }
+        }
+        Err(SceneError::Unreachable {
+            target: target.to_array(),
+        })
+    }
+
+    /// Plans from `start` to a configuration with the tool at `target`.
+    ///
+    /// # Errors
+    /// [`SceneError::Unreachable`] from IK, [`SceneError::Plan`] from the planner (an invalid
+    /// goal, e.g. inside the obstacle, or no path within the samples).
+    pub fn plan(
+        &mut self,
+        start: &[f64],
+        target: DVec3,
+        config: &RrtConfig,
+        seed: u64,
+    ) -> Result<Plan, SceneError> {
+        if start.len() != self.robot.dof() || start.iter().any(|v| !v.is_finite()) {
+            return Err(SceneError::Joints(format!(
+                "{} values for {} joints, all finite",
+                start.len(),
+                self.robot.dof()
+            )));
+        }
+        let goal = self.goal_for(target, start)?;
+        let bounds = self.bounds.clone();
+        Ok(rrt_connect(start, &goal, &bounds, self, config, seed)?)
+    }
+}
+
+impl Validity for ReachScene {
+    fn is_valid(&mut self, q: &[f64]) -> bool {
+        ReachScene::is_valid(self, q)
+    }
+
+    /// Conservative advancement: at each state the robot is [`ReachScene::free_distance`] from
+    /// anything invalid, and no point of it moves further than `Σ bound_j |Δq_j|`, so the motion
+    /// may advance by that much without a check in between. Certified for the whole motion, not
+    /// only at sampled states; a robot with mesh colliders falls back to sampling.
+    fn motion_valid(&mut self, a: &[f64], b: &[f64], resolution: f64) -> bool {
+        let Some(bound) = self.sweep_bound.clone() else {
+            return motion_valid(a, b, resolution, &mut |q| ReachScene::is_valid(self, q));
+        };
+        let speed: f64 = a
+            .iter()
+            .zip(b)
+            .zip(&bound)
+            .map(|((x, y), l)| (y - x).abs() * l)
+            .sum();
+        if speed == 0.0 {
+            return ReachScene::is_valid(self, b);
+        }
+        let mut q = a.to_vec();
+        let mut t = 0.0;
+        loop {
+            for ((q, x), y) in q.iter_mut().zip(a).zip(b) {
+                *q = x + (y - x) * t;
+            }
+            let Some(free) = self.free_distance(&q) else {
+                return false;
+            };
+            if t >= 1.0 {
+                return true;
+            }
+            let advance = free / speed;
+            if advance < MIN_ADVANCE {
+                return false;
+            }
+            t = (t + advance).min(1.0);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::rngs::Xoshiro256PlusPlus;
+    use rand::{RngExt as _, SeedableRng as _};
+    use wasm_bindgen_test::wasm_bindgen_test;
+
+    fn random_in(b: &Aabb, rng: &mut Xoshiro256PlusPlus) -> DVec3 {
+        DVec3::new(
+            rng.random_range(b.min.x..=b.max.x),
+            rng.random_range(b.min.y..=b.max.y),
+            rng.random_range(b.min.z..=b.max.z),
+        )
+    }
+
+    /// Every robot: paths in free space (E1) to seeded targets, whose interpolated states are
+    /// all valid at a resolution ten times finer than planned.
+    #[wasm_bindgen_test(unsupported = test)]
+    fn plans_valid_paths_for_every_robot_in_free_space() {
+        let config = RrtConfig::default();
+        for id in robots::BUILTIN {
+            let package = robots::builtin(id).unwrap();
+            let spec = package.spec.env(EnvId::E1).unwrap().clone();
+            let mut scene = ReachScene::new(&package, EnvId::E1).unwrap();
+            assert!(scene.is_valid(&spec.home), "{id}: home invalid");
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+            let mut planned = 0;
+            for k in 0..8 {
+                let target = random_in(&spec.target_box, &mut rng);
+                let home = spec.home.clone();
+                let plan = match scene.plan(&home, target, &config, k) {
+                    Ok(p) => p,
+                    // A target IK cannot reach with the home orientation, or whose solution
+                    // leaves the search box: the policy's env would not reach it either.
+                    Err(
+                        SceneError::Unreachable { .. } | SceneError::Plan(PlanError::InvalidGoal),
+                    ) => continue,
+                    Err(e) => panic!("{id} target {k}: {e}"),
+                };
+                planned += 1;
+                let last = plan.path.last().unwrap();
+                assert!((scene.tool(last).unwrap() - target).length() < 1e-3, "{id}");
+                for w in plan.path.windows(2) {
+                    let mut check = |q: &[f64]| scene.is_valid(q);
+                    assert!(
+                        motion_valid(&w[0], &w[1], config.resolution / 10.0, &mut check),
+                        "{id} target {k}: an interpolated state collides"
+                    );
+                }
+            }
+            assert!(planned >= 6, "{id}: only {planned} of 8 targets planned");
+        }
+    }
+
+    /// With the E2 obstacle: a target inside it has no valid goal (a typed error), others plan
+    /// around it, and the same seed gives the same path.
+    #[wasm_bindgen_test(unsupported = test)]
+    fn the_obstacle_is_avoided_and_a_goal_inside_it_fails_cleanly() {
+        let package = robots::builtin("ur3").unwrap();
+        let spec = package.spec.env(EnvId::E2).unwrap().clone();
+        let obstacle = spec.obstacle.unwrap();
+        let mut scene = ReachScene::new(&package, EnvId::E2).unwrap();
+        let inside = scene.plan(&spec.home, obstacle.centre, &RrtConfig::default(), 0);
+        assert!(
+            matches!(
+                inside,
+                Err(SceneError::Plan(PlanError::InvalidGoal) | SceneError::Unreachable { .. })
+            ),
+            "{inside:?}"
+        );
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(8);
+        let mut planned = 0;
+        for k in 0..6 {
+            let target = random_in(&spec.target_box, &mut rng);
+            if let Ok(plan) = scene.plan(&spec.home, target, &RrtConfig::default(), k) {
+                planned += 1;
+                let again = scene
+                    .plan(&spec.home, target, &RrtConfig::default(), k)
+                    .unwrap();
+                assert_eq!(plan, again, "same seed, same path");
+                // Every interpolated state, ten times finer than planned, clears the obstacle.
+                for w in plan.path.windows(2) {
+                    let mut check = |q: &[f64]| scene.is_valid(q);
+                    assert!(motion_valid(&w[0], &w[1], 0.002, &mut check));
+                }
+            }
+        }
+        assert!(planned >= 4, "only {planned} of 6 planned");
+        assert!(matches!(
+            scene.plan(&[0.0; 2], obstacle.centre, &RrtConfig::default(), 0),
+            Err(SceneError::Joints(_))
+        ));
+    }
+}
