@@ -407,4 +407,32 @@ mod tests {
             Err(SceneError::Joints(_))
         ));
     }
+
+    /// The same seed gives the same path on every target: a fingerprint of one E2 plan's bits,
+    /// recorded natively, checked natively and in wasm (libm's transcendentals and IEEE
+    /// arithmetic give the same bits).
+    #[wasm_bindgen_test(unsupported = test)]
+    fn the_same_seed_gives_the_same_path_bits_on_every_target() {
+        let package = robots::builtin("ur3").unwrap();
+        let spec = package.spec.env(EnvId::E2).unwrap().clone();
+        let mut scene = ReachScene::new(&package, EnvId::E2).unwrap();
+        // Low and to the side: the straight motion from home meets the obstacle, RRT goes round.
+        let target = DVec3::new(0.387, 0.056, 0.050);
+        let plan = scene
+            .plan(&spec.home, target, &RrtConfig::default(), 5)
+            .unwrap();
+        assert!(plan.samples > 0, "{plan:?}");
+        // FNV-1a over every waypoint's f64 bits.
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for v in plan.path.iter().flatten() {
+            for b in v.to_bits().to_le_bytes() {
+                h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+        assert_eq!(
+            (plan.path.len(), plan.samples, h),
+            (3, 4, 13_240_032_694_312_581_609),
+            "fingerprint"
+        );
+    }
 }
