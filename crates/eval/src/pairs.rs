@@ -38,6 +38,11 @@ pub struct PairEpisode {
     pub position_error: f64,
     /// The smallest robot–obstacle distance over every trajectory sample (m; 0 on contact).
     pub min_clearance: f64,
+    /// Joint-space length of the motion (the sum of each step's joint displacement's Euclidean
+    /// norm; radians, metres for prismatic joints).
+    pub joint_path_length: f64,
+    /// The tool's path length (the sum of each step's tool displacement, m).
+    pub tool_path_length: f64,
 }
 
 /// Figures over the pairs.
@@ -59,6 +64,10 @@ pub struct PairMetrics {
     pub mean_min_clearance: f64,
     /// The smallest clearance of any pair (m).
     pub min_clearance: f64,
+    /// Mean joint-space path length of the successful pairs.
+    pub mean_joint_path_length: f64,
+    /// Mean tool path length of the successful pairs (m).
+    pub mean_tool_path_length: f64,
 }
 
 /// The figures of `episodes`.
@@ -79,7 +88,18 @@ pub fn pair_metrics(episodes: &[PairEpisode]) -> PairMetrics {
             .iter()
             .map(|e| e.min_clearance)
             .fold(f64::INFINITY, f64::min),
+        mean_joint_path_length: mean_of_successes(episodes, |e| e.joint_path_length),
+        mean_tool_path_length: mean_of_successes(episodes, |e| e.tool_path_length),
     }
+}
+
+/// The mean of `f` over the successful episodes (0 when none succeeded).
+fn mean_of_successes(episodes: &[PairEpisode], f: impl Fn(&PairEpisode) -> f64) -> f64 {
+    let (sum, n) = episodes
+        .iter()
+        .filter(|e| e.success)
+        .fold((0.0, 0usize), |(s, n), e| (s + f(e), n + 1));
+    if n == 0 { 0.0 } else { sum / n as f64 }
 }
 
 /// The environment a planner is judged in: `descriptor`'s, with swept collision checks on.
@@ -122,7 +142,9 @@ pub fn evaluate_pairs(
         let mut obs = env.observation();
         let mut min_clearance = env.last_step_clearance()?.unwrap_or(f64::INFINITY);
         let mut length = 0u32;
+        let (mut joint_path_length, mut tool_path_length) = (0.0, 0.0);
         loop {
+            let (q0, p0) = (env.joints().to_vec(), env.achieved());
             let action = match planner {
                 Planner::Policy(p) => p.act(&obs)?,
                 Planner::StraightIk => {
@@ -136,6 +158,17 @@ pub fn evaluate_pairs(
             };
             let step = env.step(&action)?;
             length += 1;
+            joint_path_length += q0
+                .iter()
+                .zip(env.joints())
+                .map(|(a, b)| (b - a) * (b - a))
+                .sum::<f64>()
+                .sqrt();
+            let p1 = env.achieved();
+            tool_path_length += (0..3)
+                .map(|i| (f64::from(p1[i]) - f64::from(p0[i])).powi(2))
+                .sum::<f64>()
+                .sqrt();
             if let Some(c) = env.last_step_clearance()? {
                 min_clearance = min_clearance.min(c);
             }
@@ -151,6 +184,8 @@ pub fn evaluate_pairs(
                     length,
                     position_error: f64::from(step.info.position_error),
                     min_clearance,
+                    joint_path_length,
+                    tool_path_length,
                 });
                 break;
             }

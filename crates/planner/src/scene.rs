@@ -211,6 +211,59 @@ impl ReachScene {
         (free > 0.0).then_some(free)
     }
 
+    /// The smallest distance from the robot at `q` to the obstacle's box (0 on contact; `None`
+    /// without an obstacle or for bad joints).
+    pub fn clearance(&mut self, q: &[f64]) -> Option<f64> {
+        let o = self.obstacle?;
+        self.robot.frames_into(q, &mut self.frames).ok()?;
+        let dof = self.robot.dof();
+        self.model
+            .place_frames(&self.robot.base(), &self.frames[..dof], &mut self.placement)
+            .ok()?;
+        Some(self.model.clearance(&self.placement, &o.aabb()).ok()??.0)
+    }
+
+    /// Along `path` at states at most `resolution` apart: the tool's path length (m) and the
+    /// smallest clearance to the obstacle (`INFINITY` without one).
+    ///
+    /// # Errors
+    /// [`SceneError::Joints`] for a bad joint vector.
+    pub fn measure(
+        &mut self,
+        path: &[Vec<f64>],
+        resolution: f64,
+    ) -> Result<(f64, f64), SceneError> {
+        let mut length = 0.0;
+        let mut clearance = f64::INFINITY;
+        let Some(first) = path.first() else {
+            return Ok((0.0, clearance));
+        };
+        let mut tool = self.tool(first)?;
+        clearance = clearance.min(self.clearance(first).unwrap_or(f64::INFINITY));
+        for w in path.windows(2) {
+            let d: f64 = w[0]
+                .iter()
+                .zip(&w[1])
+                .map(|(a, b)| (b - a) * (b - a))
+                .sum::<f64>()
+                .sqrt();
+            let steps = (d / resolution).ceil().max(1.0) as usize;
+            for k in 1..=steps {
+                let t = k as f64 / steps as f64;
+                let q: Vec<f64> = w[0]
+                    .iter()
+                    .zip(&w[1])
+                    .map(|(a, b)| a + (b - a) * t)
+                    .collect();
+                let p = self.tool(&q)?;
+                length += (p - tool).length();
+                tool = p;
+                clearance = clearance.min(self.clearance(&q).unwrap_or(f64::INFINITY));
+            }
+        }
+        Ok((length, clearance))
+    }
+
     /// The tool position at `q`.
     ///
     /// # Errors

@@ -2,6 +2,7 @@
 //! with its run directory, the paper's evaluation recipe, export to `pretrained/`, plots.
 
 pub mod bench;
+pub mod compare;
 pub mod custom;
 pub mod evaluate;
 pub mod metrics;

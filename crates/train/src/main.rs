@@ -213,6 +213,26 @@ enum Command {
         #[arg(long)]
         check_paper_curves: bool,
     },
+    /// Learned vs classical: every shipped E2/E3 policy and RRT-Connect on the same seeded E3
+    /// cases per robot (success, path lengths, clearance, time), into
+    /// docs/planner-comparison.md.
+    Compare {
+        /// One robot only (printed, no document).
+        #[arg(long)]
+        robot: Option<String>,
+        /// Cases per robot.
+        #[arg(long, default_value_t = 1000)]
+        episodes: usize,
+        /// Seed of the first case.
+        #[arg(long, default_value_t = 200_000)]
+        seed: u64,
+        /// RRT-Connect's sample budget per case.
+        #[arg(long, default_value_t = 5000)]
+        max_samples: usize,
+        /// Output (default docs/planner-comparison.md).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Every robot's E3 table (IK, the paper's E2 policy and every E3 policy on the same
     /// seeded pairs) into docs/e3-evaluation.md.
     Obstacles {
@@ -621,6 +641,45 @@ fn main() -> Result<()> {
             seed,
             json,
         }) => pairs(&robot, policy, episodes, seed, json)?,
+        Some(Command::Compare {
+            robot,
+            episodes,
+            seed,
+            max_samples,
+            out,
+        }) => {
+            let config = planner::RrtConfig {
+                max_samples,
+                ..planner::RrtConfig::default()
+            };
+            let root = repo_root()
+                .canonicalize()
+                .context("finding the repository")?;
+            let pretrained = root.join("pretrained");
+            let robots: Vec<String> = match &robot {
+                Some(r) => vec![r.clone()],
+                None => robots::BUILTIN.iter().map(|r| (*r).to_owned()).collect(),
+            };
+            let mut tables = Vec::new();
+            for r in &robots {
+                let mut rows = vec![train::compare::rrt_row(r, episodes, seed, &config)?];
+                for dir in train::compare::policy_dirs(&pretrained, r) {
+                    rows.push(train::compare::policy_row(r, &dir, episodes, seed, &root)?);
+                }
+                let t = train::compare::table(r, &rows);
+                println!("{t}");
+                tables.push(t);
+            }
+            if robot.is_none() {
+                let out = out.unwrap_or_else(|| root.join("docs/planner-comparison.md"));
+                std::fs::write(
+                    &out,
+                    train::compare::document(&tables, episodes, seed, &config),
+                )
+                .with_context(|| format!("writing {}", out.display()))?;
+                println!("wrote {}", out.display());
+            }
+        }
         Some(Command::Obstacles {
             episodes,
             seed,

@@ -305,6 +305,8 @@ mod tests {
                 mean_abs_position_error: 0.004,
                 mean_min_clearance: 0.03,
                 min_clearance: 0.0,
+                mean_joint_path_length: 1.5,
+                mean_tool_path_length: 0.3,
             },
         }
     }

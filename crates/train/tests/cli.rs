@@ -350,3 +350,26 @@ fn every_pretrained_actor_exports_to_onnx_that_tract_runs_as_burn_does() {
     let _ = std::fs::remove_dir_all(&out);
     let _ = std::fs::remove_dir_all(&empty);
 }
+
+/// `train compare`: RRT-Connect and the shipped UR3 policies on the same seeded E3 cases; the
+/// planner's paths never collide, and it reaches the targets the blind E2 policies hit the
+/// obstacle on.
+#[test]
+fn compare_puts_the_planner_beside_the_policies() {
+    let (ok, text) = run(&["compare", "--robot", "ur3", "--episodes", "12"]);
+    assert!(ok, "{text}");
+    let rrt = text
+        .lines()
+        .find(|l| l.starts_with("| RRT-Connect"))
+        .unwrap_or_else(|| panic!("no planner row:\n{text}"));
+    let cells: Vec<&str> = rrt.split('|').map(str::trim).collect();
+    let success: f64 = cells[2].parse().expect("success");
+    let collisions: f64 = cells[3].parse().expect("collisions");
+    assert!(success >= 0.9, "{rrt}");
+    assert_eq!(collisions, 0.0, "{rrt}");
+    for policy in ["pretrained/ur3/e2/ddpg", "pretrained/ur3/e3/td3"] {
+        assert!(text.contains(policy), "{policy} missing:\n{text}");
+    }
+    let (ok, text) = run(&["compare", "--robot", "r2d2", "--episodes", "1"]);
+    assert!(!ok && text.contains("r2d2"), "{text}");
+}
