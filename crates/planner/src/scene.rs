@@ -5,7 +5,7 @@
 use collision::{CollisionModel, Placement};
 use geometry::{Aabb, Obstacle};
 use kinematics::glam::{DAffine3, DVec3};
-use kinematics::{Geometry, IkConfig, JointKind, MAX_DOF, Robot, ik};
+use kinematics::{FrameRef, Geometry, IkConfig, JointKind, MAX_DOF, Robot, ik};
 use robots::{EnvId, RobotPackage};
 use thiserror::Error;
 
@@ -51,38 +51,119 @@ pub struct ReachScene {
     bounds: Vec<[f64; 2]>,
     frames: [DAffine3; MAX_DOF],
     placement: Placement,
-    /// Per joint, how far (m) any point of the robot can move per unit of that joint's motion:
-    /// 2 × the robot's largest reach for a revolute joint, 1 for a prismatic one. `None` when a
-    /// collider has no finite extent (then motions are sampled, not certified).
-    sweep_bound: Option<Vec<f64>>,
+    /// How far things can move per unit of each joint's motion (conservative advancement's
+    /// bounds); `None` when a collider has no finite extent (then motions are sampled).
+    sweep: Option<Sweep>,
     /// The tool position of the last state [`ReachScene::is_valid`] placed.
     tool_at_last_check: DVec3,
 }
 
-/// An upper bound on the distance from the base to any point of the robot in any configuration:
-/// the joint and tool offsets, prismatic travel, and the largest collider's offset and extent.
-fn reach_bound(robot: &Robot) -> Option<f64> {
-    let mut chain: f64 = robot.tool().translation.length();
-    for j in robot.joints() {
-        chain += j.origin().translation.length();
-        if j.kind() == JointKind::Prismatic {
-            let l = j.limits();
-            chain += l.lower.abs().max(l.upper.abs());
-        }
-    }
-    let mut part: f64 = 0.0;
-    for c in robot.colliders() {
-        let extent = match &c.geometry {
-            Geometry::Box { size } => 0.5 * size.length(),
-            Geometry::Cylinder { radius, length } => radius.hypot(0.5 * length),
-            Geometry::Capsule { radius, length } => radius + 0.5 * length,
-            Geometry::Sphere { radius } => *radius,
-            Geometry::Mesh { .. } => return None,
+/// Per unit of each joint's motion, an upper bound on how far (m) a point can move: for each
+/// collider (against the obstacle), for each self-collision pair (one collider relative to the
+/// other: only the joints between them count, those before move both rigidly), and for the tool
+/// point (against the search box's faces). A revolute joint moves a point by at most its
+/// distance from the joint's centre, bounded by the offsets of the joints after it, prismatic
+/// travel, and the collider's offset and extent; a prismatic joint moves it by 1 m per metre.
+#[derive(Debug, Clone)]
+struct Sweep {
+    /// `[collider][joint]`.
+    colliders: Vec<Vec<f64>>,
+    /// `[pair][joint]`, in the model's pair order.
+    pairs: Vec<Vec<f64>>,
+    /// `[joint]`.
+    tool: Vec<f64>,
+}
+
+impl Sweep {
+    fn new(robot: &Robot, pairs: &[(usize, usize)]) -> Option<Self> {
+        let joints = robot.joints();
+        let n = joints.len();
+        // `link[i]`: the longest the rigid link after joint `i` can be, centre to next centre.
+        let offset = |i: usize| -> f64 {
+            let j = &joints[i];
+            let travel = if j.kind() == JointKind::Prismatic {
+                let l = j.limits();
+                l.lower.abs().max(l.upper.abs())
+            } else {
+                0.0
+            };
+            j.origin().translation.length() + travel
         };
-        part = part.max(c.offset.translation.length() + extent);
+        // Distance bound from joint `j`'s centre to a point at `extent` from frame `k`'s origin.
+        let reach = |j: usize, k: usize, extent: f64| -> f64 {
+            ((j + 1)..=k).map(offset).sum::<f64>() + extent
+        };
+        let weight = |j: usize, k: usize, extent: f64| -> f64 {
+            match joints[j].kind() {
+                JointKind::Revolute => reach(j, k, extent),
+                JointKind::Prismatic => 1.0,
+            }
+        };
+        let mut depth = Vec::new();
+        let mut colliders = Vec::new();
+        for c in robot.colliders() {
+            let extent = match &c.geometry {
+                Geometry::Box { size } => 0.5 * size.length(),
+                Geometry::Cylinder { radius, length } => radius.hypot(0.5 * length),
+                Geometry::Capsule { radius, length } => radius + 0.5 * length,
+                Geometry::Sphere { radius } => *radius,
+                Geometry::Mesh { .. } => return None,
+            } + c.offset.translation.length();
+            let d = match c.frame {
+                FrameRef::World | FrameRef::Base => None,
+                FrameRef::Joint(k) => Some(k.min(n.saturating_sub(1))),
+            };
+            depth.push((d, extent));
+            colliders.push(
+                (0..n)
+                    .map(|j| match d {
+                        Some(k) if j <= k => weight(j, k, extent),
+                        _ => 0.0,
+                    })
+                    .collect::<Vec<f64>>(),
+            );
+        }
+        let pairs = pairs
+            .iter()
+            .map(|&(a, b)| {
+                let (da, db) = (depth.get(a)?.0, depth.get(b)?.0);
+                // The deeper collider moves relative to the other by the joints between them.
+                let (shallow, (deep, extent)) =
+                    if da.map_or(-1, |k| k as i64) <= db.map_or(-1, |k| k as i64) {
+                        (da, depth[b])
+                    } else {
+                        (db, depth[a])
+                    };
+                Some(
+                    (0..n)
+                        .map(|j| match deep {
+                            Some(k) if j <= k && shallow.is_none_or(|s| j > s) => {
+                                weight(j, k, extent)
+                            }
+                            _ => 0.0,
+                        })
+                        .collect(),
+                )
+            })
+            .collect::<Option<Vec<Vec<f64>>>>()?;
+        let tool_extent = robot.tool().translation.length();
+        let tool = (0..n).map(|j| weight(j, n - 1, tool_extent)).collect();
+        let all_finite = colliders
+            .iter()
+            .chain(&pairs)
+            .flatten()
+            .all(|w| w.is_finite());
+        all_finite.then_some(Self {
+            colliders,
+            pairs,
+            tool,
+        })
     }
-    let r = chain + part;
-    r.is_finite().then_some(r)
+}
+
+/// `Σ w_j |u_j|`: how far a point moves along the motion `u` (per unit of its parameter).
+fn rate(weights: &[f64], u: &[f64]) -> f64 {
+    weights.iter().zip(u).map(|(w, d)| w * d.abs()).sum()
 }
 
 impl ReachScene {
@@ -111,18 +192,9 @@ impl ReachScene {
                 }
             })
             .collect();
-        let sweep_bound = reach_bound(&robot).map(|r| {
-            robot
-                .joints()
-                .iter()
-                .map(|j| match j.kind() {
-                    JointKind::Revolute => 2.0 * r,
-                    JointKind::Prismatic => 1.0,
-                })
-                .collect()
-        });
+        let sweep = Sweep::new(&robot, model.self_pairs());
         Ok(Self {
-            sweep_bound,
+            sweep,
             tool_at_last_check: home_pose.translation,
             model,
             search_box: spec.search_box,
@@ -191,24 +263,41 @@ impl ReachScene {
         }
     }
 
-    /// How far `q` is from anything that would make it invalid, in metres of robot motion: the
-    /// obstacle's box (distance), every self-collision pair (half their gap: both may move),
-    /// and the search box's faces (the tool's distance to them). `None` where `q` is invalid.
-    pub fn free_distance(&mut self, q: &[f64]) -> Option<f64> {
+    /// How far along the motion `u` (a joint displacement per unit of the motion's parameter)
+    /// the robot may go from `q` with nothing becoming invalid: the smallest, over every collider
+    /// against the obstacle's box, every self-collision pair and the tool against the search
+    /// box's faces, of that gap divided by how fast it can close ([`Sweep`]). `None` where `q`
+    /// is invalid.
+    fn safe_advance(&mut self, q: &[f64], u: &[f64], sweep: &Sweep) -> Option<f64> {
         if !self.is_valid(q) {
             return None;
         }
+        let mut advance = f64::INFINITY;
+        let mut limit = |gap: f64, weights: &[f64]| {
+            let r = rate(weights, u);
+            if r > 0.0 {
+                advance = advance.min(gap / r);
+            }
+        };
         let tool = self.tool_at_last_check;
         let (lo, hi) = (self.search_box.min, self.search_box.max);
-        let mut free = (tool - lo).min_element().min((hi - tool).min_element());
-        for &(i, j) in self.model.self_pairs() {
-            free = free.min(0.5 * self.model.signed_gap(&self.placement, i, j)?);
+        limit(
+            (tool - lo).min_element().min((hi - tool).min_element()),
+            &sweep.tool,
+        );
+        for (k, &(i, j)) in self.model.self_pairs().iter().enumerate() {
+            limit(
+                self.model.signed_gap(&self.placement, i, j)?,
+                &sweep.pairs[k],
+            );
         }
         if let Some(o) = &self.obstacle {
-            let (d, _) = self.model.clearance(&self.placement, &o.aabb()).ok()??;
-            free = free.min(d);
+            let aabb = o.aabb();
+            for (i, weights) in sweep.colliders.iter().enumerate() {
+                limit(self.model.obstacle_gap(&self.placement, i, &aabb)?, weights);
+            }
         }
-        (free > 0.0).then_some(free)
+        (advance > 0.0).then_some(advance)
     }
 
     /// The smallest distance from the robot at `q` to the obstacle's box (0 on contact; `None`
@@ -329,36 +418,37 @@ impl Validity for ReachScene {
         ReachScene::is_valid(self, q)
     }
 
-    /// Conservative advancement: at each state the robot is [`ReachScene::free_distance`] from
-    /// anything invalid, and no point of it moves further than `Σ bound_j |Δq_j|`, so the motion
-    /// may advance by that much without a check in between. Certified for the whole motion, not
-    /// only at sampled states; a robot with mesh colliders falls back to sampling.
+    /// Conservative advancement: at each state every gap (collider to obstacle, self pair, tool
+    /// to the search box's faces) closes at most as fast as its [`Sweep`] bound says, so the
+    /// motion may advance by the smallest gap over its rate without a check in between.
+    /// Certified for the whole motion, not only at sampled states; a robot with mesh colliders
+    /// falls back to sampling.
     fn motion_valid(&mut self, a: &[f64], b: &[f64], resolution: f64) -> bool {
-        let Some(bound) = self.sweep_bound.clone() else {
+        let Some(sweep) = self.sweep.take() else {
             return motion_valid(a, b, resolution, &mut |q| ReachScene::is_valid(self, q));
         };
-        let speed: f64 = a
-            .iter()
-            .zip(b)
-            .zip(&bound)
-            .map(|((x, y), l)| (y - x).abs() * l)
-            .sum();
-        if speed == 0.0 {
-            return ReachScene::is_valid(self, b);
-        }
+        let valid = self.certified(a, b, &sweep);
+        self.sweep = Some(sweep);
+        valid
+    }
+}
+
+impl ReachScene {
+    /// Conservative advancement along `a → b` (see [`Validity::motion_valid`]).
+    fn certified(&mut self, a: &[f64], b: &[f64], sweep: &Sweep) -> bool {
+        let u: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
         let mut q = a.to_vec();
         let mut t = 0.0;
         loop {
-            for ((q, x), y) in q.iter_mut().zip(a).zip(b) {
-                *q = x + (y - x) * t;
+            for ((q, x), d) in q.iter_mut().zip(a).zip(&u) {
+                *q = x + d * t;
             }
-            let Some(free) = self.free_distance(&q) else {
+            let Some(advance) = self.safe_advance(&q, &u, sweep) else {
                 return false;
             };
             if t >= 1.0 {
                 return true;
             }
-            let advance = free / speed;
             if advance < MIN_ADVANCE {
                 return false;
             }

@@ -660,16 +660,47 @@ fn main() -> Result<()> {
                 Some(r) => vec![r.clone()],
                 None => robots::BUILTIN.iter().map(|r| (*r).to_owned()).collect(),
             };
-            let mut tables = Vec::new();
-            for r in &robots {
-                let mut rows = vec![train::compare::rrt_row(r, episodes, seed, &config)?];
-                for dir in train::compare::policy_dirs(&pretrained, r) {
-                    rows.push(train::compare::policy_row(r, &dir, episodes, seed, &root)?);
-                }
-                let t = train::compare::table(r, &rows);
-                println!("{t}");
-                tables.push(t);
-            }
+            // One robot per core (two here): each robot's cases are independent and seeded.
+            let next = std::sync::atomic::AtomicUsize::new(0);
+            let workers =
+                std::thread::available_parallelism().map_or(1, |n| n.get().min(robots.len()));
+            let mut done: Vec<(usize, Result<String>)> = std::thread::scope(|scope| {
+                let handles: Vec<_> = (0..workers)
+                    .map(|_| {
+                        scope.spawn(|| {
+                            let mut out = Vec::new();
+                            loop {
+                                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                                let Some(r) = robots.get(i) else { break };
+                                let table = (|| -> Result<String> {
+                                    let mut rows =
+                                        vec![train::compare::rrt_row(r, episodes, seed, &config)?];
+                                    for dir in train::compare::policy_dirs(&pretrained, r) {
+                                        rows.push(train::compare::policy_row(
+                                            r, &dir, episodes, seed, &root,
+                                        )?);
+                                    }
+                                    Ok(train::compare::table(r, &rows))
+                                })();
+                                if let Ok(t) = &table {
+                                    println!("{t}");
+                                }
+                                out.push((i, table));
+                            }
+                            out
+                        })
+                    })
+                    .collect();
+                handles
+                    .into_iter()
+                    .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                    .collect()
+            });
+            done.sort_by_key(|(i, _)| *i);
+            let tables = done
+                .into_iter()
+                .map(|(_, t)| t)
+                .collect::<Result<Vec<String>>>()?;
             if robot.is_none() {
                 let out = out.unwrap_or_else(|| root.join("docs/planner-comparison.md"));
                 std::fs::write(
