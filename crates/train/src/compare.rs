@@ -131,10 +131,11 @@ pub fn policy_row(
     .with_context(|| format!("judging {}", dir.display()))?;
     let seconds = start.elapsed().as_secs_f64();
     let shown = dir.strip_prefix(root).unwrap_or(dir).display();
-    let algo = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().to_uppercase())
-        .unwrap_or_default();
+    let algo = algo_label(
+        &dir.file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+    );
     Ok(CompareRow {
         label: format!(
             "{} {algo} policy (`{shown}`)",
@@ -162,6 +163,18 @@ pub fn policy_row(
         no_path: 0,
         unreachable: 0,
     })
+}
+
+/// A policy folder's name for people: `td3_her-200k` → `TD3 + HER (200k)`.
+pub fn algo_label(folder: &str) -> String {
+    let (base, variant) = folder
+        .split_once('-')
+        .map_or((folder, None), |(b, v)| (b, Some(v)));
+    let mut label = base.to_uppercase().replace("_HER", " + HER");
+    if let Some(v) = variant {
+        label.push_str(&format!(" ({v})"));
+    }
+    label
 }
 
 /// The policy folders compared by default: `pretrained/<robot>/e2/*` and `…/e3/*`.
@@ -230,4 +243,16 @@ pub fn document(tables: &[String], episodes: usize, seed: u64, config: &RrtConfi
         s.push('\n');
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn folders_read_as_algorithms() {
+        assert_eq!(algo_label("td3"), "TD3");
+        assert_eq!(algo_label("ddpg_her"), "DDPG + HER");
+        assert_eq!(algo_label("td3_her-200k"), "TD3 + HER (200k)");
+    }
 }
