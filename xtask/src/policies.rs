@@ -178,15 +178,16 @@ pub const E2E_EPISODES: usize = 20;
 /// `{ seed, episodes, policies: { "<id>": { success_rate, mean_reward, … } } }`.
 pub fn expected_figures(root: &Path, out: &Path) -> Result<()> {
     let mut policies = serde_json::Map::new();
+    let train = crate::tools::workspace_binaries(root)?.join("train");
     for policy in find(root)? {
-        let mut cmd = Command::new("cargo");
-        cmd.args(["run", "--quiet", "-p", "train", "--", "eval"])
+        let mut cmd = Command::new(&train);
+        cmd.arg("eval")
             .arg(&policy.dir)
             .args(["--episodes", &E2E_EPISODES.to_string()])
             .args(["--seed", &E2E_SEED.to_string(), "--json"])
             .current_dir(root);
         eprintln!("+ train eval {} (native)", policy.id);
-        let output = cmd.output().context("running cargo run -p train")?;
+        let output = cmd.output().context("running train eval")?;
         if !output.status.success() {
             bail!(
                 "train eval {} failed: {}",

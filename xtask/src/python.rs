@@ -152,9 +152,9 @@ pub fn run(root: &Path, mode: Mode) -> Result<()> {
     )?;
     install_wheel(root, &python, false)?;
     let trace = target_dir(root).join("reachlab-trace.json");
+    let bins = tools::workspace_binaries(root)?;
     tools::run(
-        Command::new("cargo")
-            .args(["run", "-q", "-p", "reachlab-py", "--example", "trace", "--"])
+        Command::new(bins.join("examples/trace"))
             .arg(&trace)
             .current_dir(root),
     )?;
@@ -163,8 +163,8 @@ pub fn run(root: &Path, mode: Mode) -> Result<()> {
     let onnx = target_dir(root).join("reachlab-onnx");
     let cases = onnx.join("cases.json");
     tools::run(
-        Command::new("cargo")
-            .args(["run", "-q", "-p", "train", "--", "onnx", "--out"])
+        Command::new(bins.join("train"))
+            .args(["onnx", "--out"])
             .arg(&onnx)
             .arg("--cases")
             .arg(&cases)

@@ -2,7 +2,7 @@
 //! comes from the registries this machine kind reaches (rustup, crates.io, Debian, npm): no step
 //! downloads a binary from anywhere else.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{Context, Result, bail};
@@ -128,7 +128,7 @@ pub const SLURM_PACKAGES: &[&str] = &["slurm-wlm", "munge"];
 pub const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
 
 /// A private `XDG_RUNTIME_DIR` for Mesa (it warns when the variable is unset or shared).
-pub fn private_runtime_dir() -> Result<std::path::PathBuf> {
+pub fn private_runtime_dir() -> Result<PathBuf> {
     let dir = std::env::temp_dir().join(format!("reachlab-xdg-{}", std::process::id()));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     #[cfg(unix)]
@@ -187,4 +187,22 @@ pub fn npm(dir: &Path) -> Result<()> {
         .arg("--no-audit")
         .arg("--no-fund")
         .current_dir(dir))
+}
+
+/// Builds the workspace's binaries and examples as `cargo test --workspace` builds them (every
+/// member's features unified, dev-dependencies' included) and returns the folder they are in
+/// (`<target>/debug`). Run after the tests it rebuilds nothing; `cargo run -p train` instead
+/// resolves train's features alone and rebuilds burn, tract and all above them (689 s of a
+/// cold CI run).
+///
+/// # Errors
+/// A failed build.
+pub fn workspace_binaries(root: &Path) -> Result<PathBuf> {
+    run(Command::new("cargo")
+        .args(["build", "-q", "--workspace", "--bins", "--examples"])
+        .current_dir(root))?;
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .filter(|v| !v.is_empty())
+        .map_or_else(|| root.join("target"), |dir| root.join(dir));
+    Ok(target.join("debug"))
 }

@@ -298,13 +298,16 @@ fn content_type(path: &Path) -> &'static str {
 }
 
 /// The e2e suite's files: IK mode and the page itself, Policy mode, then the faults the page
-/// survives (GPU loss, panics, bad files and URLs, drops, same origin, offline), E3, and a
-/// robot of one's own dropped onto the page.
-pub const E2E_FILES: [&str; 5] = [
+/// survives (GPU loss, panics, bad files and URLs, drops, same origin, offline), E3, Compare
+/// (RRT-Connect beside the policy), the lab sheets' page steps, and a robot of one's own dropped
+/// onto the page.
+pub const E2E_FILES: [&str; 7] = [
     "playground.test.mjs",
     "policy.test.mjs",
     "faults.test.mjs",
     "e3.test.mjs",
+    "compare.test.mjs",
+    "labs.test.mjs",
     "urdf.test.mjs",
 ];
 

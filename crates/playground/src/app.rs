@@ -20,6 +20,7 @@
 //! the target return the driver's [`FollowReport`]; every fallible call leaves the state
 //! unchanged on error.
 
+mod compare_mode;
 mod input;
 mod policy_mode;
 
@@ -28,7 +29,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU32, Ordering};
 
 use glam::{DVec3, Vec2};
-use kinematics::{Frames, Robot};
+use kinematics::{Frames, Robot, SlerpMode};
 use render::camera::OrbitCamera;
 use render::mesh::MeshData;
 use render::{Grid, MeshId, Scene};
@@ -38,12 +39,13 @@ pub use policy_mode::Mode;
 
 use crate::PlaygroundError;
 use crate::clock::Clock;
+use crate::compare::{Comparison, PathPlayback};
 use crate::drag::{Drag, Handle};
 use crate::driver::{Driver, Rig};
 use crate::follow::{FollowReport, FollowVerdict, Follower, IkFollow};
 use crate::map::SuccessMap;
 use crate::play::PolicyDriver;
-use crate::scene::{self, PlanMarks, SceneView, ViewOptions};
+use crate::scene::{self, PlanMarks, PlannerMarks, SceneView, ViewOptions};
 
 /// The next [`MeshId`] of a link mesh (unique in the process: the renderer caches meshes by
 /// id).
@@ -120,6 +122,8 @@ pub struct Playground {
     policy: Option<PolicyDriver>,
     /// IK or Policy (Policy acts only once a policy is loaded).
     mode: Mode,
+    /// The IK follow's orientation slerp (shortest path by default; the paper's on demand).
+    ik_slerp: SlerpMode,
     /// The first seed of the demo loop and of random targets.
     seed: u64,
     /// Random targets drawn so far (the next uses seed `seed + random_draws`).
@@ -130,6 +134,10 @@ pub struct Playground {
     map: Option<SuccessMap>,
     /// The height of the success map's slice (m).
     map_z: f64,
+    /// The last comparison with RRT-Connect (shown while its scene is the one shown).
+    comparison: Option<Comparison>,
+    /// The planner's path playing (Compare's "play RRT-Connect").
+    playback: Option<PathPlayback>,
     clock: Clock,
     joints: Vec<f64>,
     frames: Frames,
@@ -215,11 +223,14 @@ impl Playground {
             driver,
             policy: None,
             mode: Mode::Ik,
+            ik_slerp: Follower::ik_config().slerp,
             seed: 0,
             random_draws: 0,
             map_on: false,
             map: None,
             map_z: env.target_box.centre().z,
+            comparison: None,
+            playback: None,
             clock: Clock::default(),
             env,
             package,
@@ -311,11 +322,34 @@ impl Playground {
         next.clock.rest();
         next.mode = self.mode;
         next.seed = self.seed;
+        next.set_ik_slerp(self.ik_slerp)?;
         next.map_on = self.map_on;
         if (self.id.as_str(), self.env.id) == (id.as_str(), env) {
             next.map_z = self.map_z;
         }
         *self = next;
+        Ok(())
+    }
+
+    /// The IK follow's orientation slerp.
+    pub fn ik_slerp(&self) -> SlerpMode {
+        self.ik_slerp
+    }
+
+    /// Sets the IK follow's orientation slerp: [`SlerpMode::ShortestPath`] (the default: the
+    /// honest geometric answer) or [`SlerpMode::Paper`] (the paper's code, which goes the long
+    /// way round when the start and target quaternions have opposite signs; see
+    /// [`Follower::ik_config`]). The IK follow is made afresh (a driver given to
+    /// [`set_driver`](Self::set_driver) is replaced); the robot stays where it is.
+    ///
+    /// # Errors
+    /// [`PlaygroundError::Kinematics`] when the home joints are refused (a bug).
+    pub fn set_ik_slerp(&mut self, slerp: SlerpMode) -> Result<(), PlaygroundError> {
+        let home = self.package.robot.ee_pose(&self.env.home)?;
+        self.driver = Box::new(IkFollow::new(
+            Follower::new(self.env.search_box, home.matrix3).with_slerp(slerp),
+        ));
+        self.ik_slerp = slerp;
         Ok(())
     }
 
@@ -468,6 +502,7 @@ impl Playground {
         joints: Vec<f64>,
         requested: DVec3,
     ) -> Result<FollowReport, PlaygroundError> {
+        self.playback = None;
         let robot = &self.package.robot;
         let rig = Rig {
             robot,
@@ -500,6 +535,21 @@ impl Playground {
         let held = self.drag.active_handle().is_some();
         if let Some(policy) = &mut self.policy {
             policy.set_held(held);
+        }
+        if let Some(playback) = &mut self.playback {
+            // The comparison's planner path plays instead of the driver.
+            if self.clock.is_paused() || held {
+                self.clock.rest();
+                return Ok(false);
+            }
+            let joints = playback.advance(self.clock.tick(now_ms).dt_ms);
+            if playback.is_done() {
+                self.playback = None;
+                self.clock.rest();
+            }
+            self.frames = self.package.robot.forward_kinematics(&joints)?;
+            self.joints = joints;
+            return Ok(true);
         }
         if !self.driver().is_animating() || self.clock.is_paused() || held {
             self.clock.rest();
@@ -537,7 +587,7 @@ impl Playground {
     /// Whether the frame loop should keep running without input: the driver is animating (and
     /// the clock not paused), a drag is in progress, or the success map is filling in.
     pub fn wants_frames(&self) -> bool {
-        (self.driver().is_animating() && !self.clock.is_paused())
+        ((self.driver().is_animating() || self.playback.is_some()) && !self.clock.is_paused())
             || self.is_dragging()
             || self.map_pending()
     }
@@ -566,6 +616,7 @@ impl Playground {
         self.frames = robot.forward_kinematics(&clamped)?;
         self.joints = clamped;
         self.manual = true;
+        self.playback = None;
         self.driver_mut().interrupt();
         Ok(())
     }
@@ -619,6 +670,14 @@ impl Playground {
             grid: self.grid,
             camera: self.camera.matrices(aspect),
             plan,
+            planner: self
+                .comparison()
+                .and_then(|c| c.planner_path())
+                .map(|p| PlannerMarks {
+                    path: p.tool_path.clone(),
+                    waypoints: p.waypoint_tools.clone(),
+                    played: self.planner_played(),
+                }),
             map: self.map.as_ref(),
             visual_meshes: &self.visual_meshes,
         })
@@ -803,6 +862,40 @@ mod tests {
         assert_eq!(p.verdict(), FollowVerdict::Reached);
         p.reset().unwrap();
         assert_eq!(p.target(), p.env().target_box.centre());
+    }
+
+    #[test]
+    fn the_papers_slerp_goes_the_long_way_round_from_a_hand_set_wrist() {
+        // From home the start orientation is the target's: both slerps agree.
+        let mut p = ur3();
+        assert_eq!(p.ik_slerp(), SlerpMode::ShortestPath);
+        let target = p.target() + DVec3::new(0.02, 0.02, 0.0);
+        assert!(p.set_target(target).unwrap().converged);
+        // The wrist turned back by hand by 1 rad: the UR3's home quaternion has w ≈ 0, so the
+        // turned tool's quaternion (as RoLE signs it) has a negative dot product with it.
+        let mut turned = p.env().home.clone();
+        turned[5] -= 1.0;
+        let mut failed_paper = 0;
+        for slerp in [SlerpMode::Paper, SlerpMode::ShortestPath] {
+            p.set_ik_slerp(slerp).unwrap();
+            assert_eq!(p.ik_slerp(), slerp);
+            p.set_joints(&turned).unwrap();
+            let report = p.set_target(target).unwrap();
+            if slerp == SlerpMode::Paper && !report.converged {
+                failed_paper += 1;
+            }
+            if slerp == SlerpMode::ShortestPath {
+                assert!(report.converged, "the short way round converges");
+            }
+        }
+        assert_eq!(
+            failed_paper, 1,
+            "the paper's slerp fails from the turned wrist"
+        );
+        // A robot switch keeps the choice.
+        p.set_ik_slerp(SlerpMode::Paper).unwrap();
+        p.set_robot("abb_irb_120").unwrap();
+        assert_eq!(p.ik_slerp(), SlerpMode::Paper);
     }
 
     #[test]

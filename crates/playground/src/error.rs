@@ -163,6 +163,28 @@ pub enum PlaygroundError {
         /// The target box's highest z.
         max: f64,
     },
+    /// A comparison side other than `policy` or `planner`.
+    #[error("unknown side `{side}`; the sides are policy and planner")]
+    UnknownSide {
+        /// The side asked for.
+        side: String,
+    },
+    /// The classical planner's scene cannot be built for this robot (colliders it cannot use).
+    #[error("the planner cannot take this robot: {0}")]
+    CompareSetup(#[source] planner::SceneError),
+    /// A call that needs the policy's plan while there is none (the joints were set by hand).
+    #[error("there is no plan to compare: move the target to let the policy plan")]
+    NoPlan,
+    /// Playing a comparison that was not made for the scene shown (or was made before the
+    /// target, the obstacle or the plan changed).
+    #[error("no comparison of this scene: press Compare first")]
+    NoComparison,
+    /// Playing the planner's path when it found none.
+    #[error("RRT-Connect found no path here: {reason}")]
+    NoPlannerPath {
+        /// What the planner said.
+        reason: String,
+    },
     /// An episode count of zero or beyond [`MAX_EPISODES`](crate::plan::MAX_EPISODES).
     #[error("the number of episodes must be 1 to {max}, got {episodes}")]
     EpisodeCount {

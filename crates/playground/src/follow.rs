@@ -109,6 +109,19 @@ impl Follower {
         &self.search_box
     }
 
+    /// The same follower with the orientation slerp `slerp` (the page's default is
+    /// [`SlerpMode::ShortestPath`](kinematics::SlerpMode::ShortestPath); the paper's is
+    /// [`SlerpMode::Paper`](kinematics::SlerpMode::Paper), see [`ik_config`](Self::ik_config)).
+    pub fn with_slerp(mut self, slerp: kinematics::SlerpMode) -> Self {
+        self.config.slerp = slerp;
+        self
+    }
+
+    /// The orientation slerp IK uses.
+    pub fn slerp(&self) -> kinematics::SlerpMode {
+        self.config.slerp
+    }
+
     /// The tool orientation IK holds (world frame).
     pub fn orientation(&self) -> DMat3 {
         self.orientation

@@ -17,6 +17,8 @@
 //! - [`scene`]: the [`render::Scene`] of a frame — robot visuals placed by forward kinematics,
 //!   the search box (yellow) and target box (green) as in the paper's Figure 5, the target, the
 //!   colliders' boxes on demand;
+//! - [`compare`]: the policy's plan beside RRT-Connect's path on the same scene, both measured
+//!   alike (joint and tool path length, clearance, planning time), either played;
 //! - [`stats`]: frame-time statistics for benchmarks;
 //! - [`share`]: the URL parameters (the scene a link restores; unknown ones noticed);
 //! - [`dropped`]: a policy's two files dropped onto the page, checked before they are read;
@@ -45,6 +47,7 @@ pub mod app;
 pub mod bench;
 pub mod catalog;
 pub mod clock;
+pub mod compare;
 pub mod drag;
 pub mod driver;
 pub mod dropped;
@@ -66,6 +69,7 @@ pub use app::{
 };
 pub use catalog::{Manifest, PolicyEntry};
 pub use clock::{Clock, Tick};
+pub use compare::{Comparison, Side};
 pub use drag::{Cursor, Handle, Part, PointerButton, Subject};
 pub use driver::{Driver, Retarget, Rig};
 pub use error::PlaygroundError;

@@ -195,6 +195,24 @@ impl PolicyDriver {
         Ok(())
     }
 
+    /// Plays the plan again from its start (the demo loop stops); returns the joints it starts
+    /// from (`None` without a plan).
+    pub fn replay(&mut self) -> Option<Vec<f64>> {
+        let start = self.plan.as_ref()?.start.joints.clone();
+        self.stop_demo();
+        self.phase = Phase::Step {
+            index: 0,
+            t_ms: 0.0,
+        };
+        Some(start)
+    }
+
+    /// Stops playing and keeps the plan (another path is about to play: the comparison's).
+    pub fn stop_playing(&mut self) {
+        self.stop_demo();
+        self.phase = Phase::Idle;
+    }
+
     /// Stops the demo loop after nothing more: the robot stops where it is (its figures stay).
     pub fn stop_demo(&mut self) {
         if let Some(demo) = &mut self.demo {

@@ -12,6 +12,7 @@
 //! | E2 / E3 obstacle (when the environment has one) | sphere, its test box and three axis arrows | red, as in Figure 5 |
 //! | E3's obstacle region (where training drew the obstacle's centre) | wire box | dim red |
 //! | planned tool path (Policy mode) | a line through every step's tool position, a dot per step; dim where already played | cyan when it reaches the target, red otherwise |
+//! | RRT-Connect's tool path (Compare) | a line through the tool's positions along the path, a dot per waypoint; dim where already played | violet |
 //! | success map (on demand) | a tile per planned target of the slice | by outcome and steps ([`MapPoint::color`](crate::map::MapPoint::color)) |
 //!
 //! Conversions from the `f64` kinematics happen here and nowhere else ([`affine_to_mat4`]).
@@ -65,6 +66,8 @@ pub const DEFAULT_VISUAL: Color = [0.7, 0.72, 0.75, 1.0];
 pub const PATH_REACHED: Color = [0.25, 0.9, 1.0, 1.0];
 /// A planned path that ends otherwise (collision, leaving the box, out of steps).
 pub const PATH_FAILED: Color = [1.0, 0.32, 0.28, 1.0];
+/// RRT-Connect's path (Compare): neither the policy's cyan nor any region's colour.
+pub const PATH_PLANNER: Color = [0.68, 0.45, 1.0, 1.0];
 /// How much of a path's colour its played part keeps.
 const PLAYED_ALPHA: f32 = 0.35;
 
@@ -77,6 +80,17 @@ pub struct PlanMarks {
     pub outcome: Outcome,
     /// Steps already played.
     pub done: usize,
+}
+
+/// The classical planner's path to draw (Compare).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlannerMarks {
+    /// The tool's positions along the path.
+    pub path: Vec<[f32; 3]>,
+    /// The tool at each waypoint.
+    pub waypoints: Vec<[f32; 3]>,
+    /// How far it has played (0 ..= 1), while it plays.
+    pub played: Option<f64>,
 }
 
 /// What the page shows besides the scene's fixed parts.
@@ -127,6 +141,8 @@ pub struct SceneView<'a> {
     pub camera: CameraMatrices,
     /// The plan (Policy mode).
     pub plan: Option<PlanMarks>,
+    /// RRT-Connect's path (Compare).
+    pub planner: Option<PlannerMarks>,
     /// The success map, as far as it is computed.
     pub map: Option<&'a SuccessMap>,
     /// A triangle mesh per URDF visual, where one was read (a dropped robot's link meshes):
@@ -207,6 +223,9 @@ pub fn build(view: &SceneView<'_>) -> Scene {
     if let Some(plan) = &view.plan {
         plan_marks(plan, view.handles.radius, &mut scene);
     }
+    if let Some(planner) = &view.planner {
+        planner_marks(planner, view.handles.radius, &mut scene);
+    }
     if let Some(map) = view.map {
         map_tiles(map, &mut scene.meshes);
     }
@@ -243,6 +262,36 @@ fn plan_marks(plan: &PlanMarks, handle_radius: f32, scene: &mut Scene) {
             shape: Shape::Sphere,
             transform: Mat4::from_scale_rotation_translation(Vec3::splat(r), Quat::IDENTITY, *p),
             color: if k <= plan.done { dim } else { color },
+        });
+    }
+}
+
+/// The planner's path: a line through the tool's positions and a dot at each inner waypoint
+/// (the ends are the robot's start and the target), dim where played.
+fn planner_marks(marks: &PlannerMarks, handle_radius: f32, scene: &mut Scene) {
+    let color = PATH_PLANNER;
+    let dim = [color[0], color[1], color[2], PLAYED_ALPHA];
+    let segments = marks.path.len().saturating_sub(1);
+    let played = marks
+        .played
+        .map_or(0, |f| (f * segments as f64).floor() as usize);
+    for (k, pair) in marks.path.windows(2).enumerate() {
+        scene.lines.push(Line {
+            a: Vec3::from_array(pair[0]),
+            b: Vec3::from_array(pair[1]),
+            color: if k < played { dim } else { color },
+        });
+    }
+    let inner = marks.waypoints.len().saturating_sub(1);
+    for p in marks.waypoints.iter().take(inner).skip(1) {
+        scene.meshes.push(MeshInstance {
+            shape: Shape::Sphere,
+            transform: Mat4::from_scale_rotation_translation(
+                Vec3::splat(0.3 * handle_radius),
+                Quat::IDENTITY,
+                Vec3::from_array(*p),
+            ),
+            color,
         });
     }
 }
@@ -518,6 +567,7 @@ mod tests {
             grid: Grid::default(),
             camera: CameraMatrices::default(),
             plan: None,
+            planner: None,
             map: None,
             visual_meshes: &[],
         }

@@ -263,6 +263,7 @@ impl Playground {
         let Some(policy) = self.policy.as_mut() else {
             return Ok(false);
         };
+        self.playback = None;
         let moved = match policy.step_once(&rig)? {
             Some(joints) => {
                 self.frames = robot.forward_kinematics(&joints)?;
@@ -330,6 +331,7 @@ impl Playground {
             return Ok(());
         };
         policy.start_demo(&rig, self.seed)?;
+        self.playback = None;
         self.manual = false;
         self.clock.rest();
         self.take_chosen_target();

@@ -13,9 +13,9 @@ use web_sys::HtmlOptionElement;
 use super::frame::Shared;
 use super::messages::stopped;
 use super::policies;
-use super::state::{map_info, metrics, object, plan_info, policy_info};
+use super::state::{comparison_info, map_info, metrics, object, plan_info, policy_info};
 use super::{WebApp, js_error};
-use crate::{Mode, PlaygroundError, ViewOptions};
+use crate::{Mode, PlaygroundError, Side, ViewOptions};
 
 /// The speeds the page offers (`setSpeed` accepts any in between).
 pub(super) const SPEEDS: (f64, f64) = (0.25, 8.0);
@@ -462,6 +462,63 @@ impl WebHandle {
             .plan()
             .ok_or_else(|| JsError::new(&app.playground.no_policy().to_string()))?;
         plan_info(plan).map_err(|e| JsError::new(&js_error(e)))
+    }
+
+    /// Compare: plans the scene shown with RRT-Connect too (from the plan's start joints to its
+    /// target, around the obstacle shown, seeded with the page's seed), measures both alike and
+    /// draws the planner's tool path in violet beside the policy's; returns the comparison.
+    /// Throws outside Policy mode or without a plan. A planner that finds no path is not an
+    /// error: `planner.found` is false and `planner.error` says why.
+    #[wasm_bindgen(unchecked_return_type = "ComparisonInfo")]
+    pub fn compare(&self) -> Result<JsValue, JsError> {
+        if stopped() {
+            return Err(JsError::new("the playground has stopped; reload the page"));
+        }
+        self.shared
+            .change(WebApp::compare)
+            .map_err(|e| JsError::new(&e.to_string()))?;
+        self.comparison()
+    }
+
+    /// The comparison of the scene shown, or `null` (none made, or the target, the obstacle or
+    /// the plan changed since).
+    #[wasm_bindgen(unchecked_return_type = "ComparisonInfo | null")]
+    pub fn comparison(&self) -> Result<JsValue, JsError> {
+        let app = self.shared.app.borrow();
+        let p = &app.playground;
+        match p.comparison() {
+            None => Ok(JsValue::NULL),
+            Some(c) => {
+                comparison_info(c, p.compared_playing()).map_err(|e| JsError::new(&js_error(e)))
+            }
+        }
+    }
+
+    /// Plays one side of the comparison from the plan's start: `"policy"` (its plan again) or
+    /// `"planner"` (RRT-Connect's path, at the page's speed); returns the state. Throws without
+    /// a comparison of the scene shown, or for the planner when it found no path.
+    #[wasm_bindgen(js_name = playCompared, unchecked_return_type = "State")]
+    pub fn play_compared(&self, side: &str) -> Result<JsValue, JsError> {
+        let side = Side::parse(side).map_err(|e| JsError::new(&e.to_string()))?;
+        self.apply(|app| app.playground.play_compared(side))
+    }
+
+    /// The IK follow's orientation slerp: `"shortest"` (the default, the short way round) or
+    /// `"paper"` (the paper's code: no hemisphere check, so from a tool orientation whose
+    /// quaternion has the opposite sign the waypoints go the long way round and IK usually
+    /// fails); returns the state.
+    #[wasm_bindgen(js_name = setIkSlerp, unchecked_return_type = "State")]
+    pub fn set_ik_slerp(&self, slerp: &str) -> Result<JsValue, JsError> {
+        let mode = match slerp {
+            "paper" => kinematics::SlerpMode::Paper,
+            "shortest" => kinematics::SlerpMode::ShortestPath,
+            other => {
+                return Err(JsError::new(&format!(
+                    "setIkSlerp takes \"shortest\" or \"paper\", got {other:?}"
+                )));
+            }
+        };
+        self.apply(|app| app.playground.set_ik_slerp(mode))
     }
 
     /// Plays (the clock runs); returns the state.

@@ -1,5 +1,5 @@
 //! The panel's listeners: environment, policy and mode pickers, playback, the demo loop,
-//! random targets, the success map, the link and the vectors' `<details>`.
+//! random targets, the success map, the link, the vectors' `<details>` and Compare.
 
 use std::rc::Rc;
 
@@ -9,9 +9,9 @@ use web_sys::{Event, MouseEvent};
 use super::events::listen;
 use super::frame::Shared;
 use super::messages::stopped;
-use super::policies;
-use crate::Mode;
+use super::{WebApp, policies};
 use crate::share::parse_env;
+use crate::{Mode, Side};
 
 /// Wires the panel's controls.
 pub(super) fn wire(shared: &Rc<Shared>) -> Result<(), JsValue> {
@@ -141,6 +141,25 @@ pub(super) fn wire(shared: &Rc<Shared>) -> Result<(), JsValue> {
             s.change(|app| app.playground.set_success_map_z(z)).ok();
         });
     })?;
+
+    let w = with.clone();
+    listen(&panel.compare, "click", true, move |_: MouseEvent| {
+        w(&|s| {
+            s.change(WebApp::compare).ok();
+        });
+    })?;
+
+    for (button, side) in [
+        (&panel.play_policy, Side::Policy),
+        (&panel.play_planner, Side::Planner),
+    ] {
+        let w = with.clone();
+        listen(button, "click", true, move |_: MouseEvent| {
+            w(&|s| {
+                s.change(|app| app.playground.play_compared(side)).ok();
+            });
+        })?;
+    }
 
     let w = with.clone();
     listen(&panel.copy_link, "click", true, move |_: MouseEvent| {

@@ -106,6 +106,14 @@ impl WebApp {
         self.dom.window.performance().map_or(0.0, |p| p.now())
     }
 
+    /// Compare: the policy's plan and RRT-Connect's path on the scene shown, timed with
+    /// `performance.now()`.
+    pub(super) fn compare(&mut self) -> Result<(), PlaygroundError> {
+        let performance = self.dom.window.performance();
+        let now = move || performance.as_ref().map_or(0.0, web_sys::Performance::now);
+        self.playground.compare(&now).map(drop)
+    }
+
     /// Draws a frame; `Ok(false)`: no surface texture this time. `start`: when the frame's
     /// work began (its CPU time is counted from there).
     fn draw(&mut self, start: f64) -> Result<bool, String> {

@@ -1,6 +1,7 @@
 //! The Policy mode's controls and readouts: environment, policy and mode pickers, playback
 //! (play/pause, one step, speed), the demo loop, random targets, the success map, the link to
-//! the scene, the outcome, the obstacle notice, the episode chart and the step's vectors.
+//! the scene, the outcome, the obstacle notice, the episode chart, the step's vectors and the
+//! comparison with RRT-Connect.
 //!
 //! [`Panel::sync`] runs after every change and on animation frames that moved the robot: it
 //! touches the DOM only where the text changes (the chart once per step).
@@ -61,6 +62,14 @@ pub mod ids {
     pub const COPY_LINK: &str = "copy-link";
     /// The link to the scene (a read-only input).
     pub const LINK: &str = "link";
+    /// "Compare with RRT-Connect".
+    pub const COMPARE: &str = "compare";
+    /// The comparison's table.
+    pub const COMPARE_TABLE: &str = "compare-table";
+    /// Play the policy's plan again.
+    pub const PLAY_POLICY: &str = "play-policy";
+    /// Play RRT-Connect's path.
+    pub const PLAY_PLANNER: &str = "play-planner";
 }
 
 /// What was last written, so that unchanged readouts are not written again.
@@ -71,6 +80,7 @@ struct Written {
     chart: Option<(usize, usize, u64, usize)>,
     vectors: Option<(usize, usize, u64, usize)>,
     map_range: Option<(u64, u64)>,
+    compare: Option<String>,
 }
 
 /// The panel's elements.
@@ -95,6 +105,10 @@ pub(super) struct Panel {
     map_status: HtmlElement,
     pub(super) copy_link: HtmlButtonElement,
     pub(super) link: HtmlInputElement,
+    pub(super) compare: HtmlButtonElement,
+    compare_table: HtmlElement,
+    pub(super) play_policy: HtmlButtonElement,
+    pub(super) play_planner: HtmlButtonElement,
     written: RefCell<Written>,
 }
 
@@ -129,6 +143,10 @@ impl Panel {
             map_status: element(document, ids::MAP_STATUS)?,
             copy_link: element(document, ids::COPY_LINK)?,
             link: element(document, ids::LINK)?,
+            compare: element(document, ids::COMPARE)?,
+            compare_table: element(document, ids::COMPARE_TABLE)?,
+            play_policy: element(document, ids::PLAY_POLICY)?,
+            play_planner: element(document, ids::PLAY_PLANNER)?,
             written: RefCell::new(Written::default()),
         })
     }
@@ -270,6 +288,27 @@ impl Panel {
 
         self.readouts(p);
         self.map(p);
+        self.comparison(p);
+    }
+
+    /// The Compare control: enabled with a plan; the table and the play buttons while the
+    /// comparison is of the scene shown.
+    fn comparison(&self, p: &Playground) {
+        self.compare
+            .set_disabled(!(p.policy_active() && p.plan().is_some()));
+        let comparison = p.comparison();
+        self.play_policy.set_disabled(comparison.is_none());
+        self.play_planner
+            .set_disabled(comparison.and_then(|c| c.planner_path()).is_none());
+        let html = comparison
+            .map(crate::compare::table_html)
+            .unwrap_or_default();
+        let mut written = self.written.borrow_mut();
+        if written.compare.as_deref() != Some(html.as_str()) {
+            self.compare_table.set_inner_html(&html);
+            self.compare_table.set_hidden(html.is_empty());
+            written.compare = Some(html);
+        }
     }
 
     /// What to say about the scene's policy.

@@ -10,6 +10,7 @@ use super::WebApp;
 use super::messages::stopped;
 use crate::Plan;
 use crate::catalog::PolicyEntry;
+use crate::compare::{Comparison, Figures, Side};
 use crate::map::SuccessMap;
 
 #[wasm_bindgen(typescript_custom_section)]
@@ -33,6 +34,27 @@ export interface PlanInfo {
   clearances: (number | null)[]; minClearance: number | null;
   /** The network input (achieved ‖ desired ‖ observation) and action of each step. */
   observations: number[][]; actions: number[][];
+}
+/** One side of a comparison, measured alike: joint-space and tool path length (rad, m), the
+ * smallest clearance to the obstacle's box (m; null without an obstacle), planning time (ms),
+ * and the tool's path (every trajectory sample; the planner's at most 0.01 rad apart). */
+export interface CompareFigures {
+  jointLength: number; toolLength: number; minClearance: number | null; planMs: number;
+  path: Vec3[];
+}
+/** The policy's plan beside RRT-Connect's path on the scene shown (`compare()`). */
+export interface ComparisonInfo {
+  /** The planner's seed (the page's seed). */
+  seed: number;
+  policy: CompareFigures & { id: string; outcome: Outcome; steps: number };
+  /** `found: false` with `error` when it gave no path ("no path within 5000 samples", a goal
+   * inside the obstacle, …); then only `planMs` of the figures is set. */
+  planner: Partial<CompareFigures> & { name: string; found: boolean; error: string | null;
+    waypoints: number[][]; samples: number | null; planMs: number };
+  /** The side playing now ("policy" | "planner"), or null. */
+  playing: "policy" | "planner" | null;
+  /** A sentence per side. */
+  summary: [string, string];
 }
 /** The paper's Tables 5–6 figures (`eval::PolicyMetrics`). */
 export interface Metrics {
@@ -59,6 +81,10 @@ export interface State {
   clamped: boolean; showColliders: boolean; showRobot: boolean;
   targetScreen: [number, number] | null; eeScreen: [number, number] | null;
   obstacle: Vec3 | null; obstacleRadius: number | null;
+  /** Where the tool may go (targets are clamped into it) and where the paper draws targets. */
+  searchBox: { min: Vec3; max: Vec3 }; targetBox: { min: Vec3; max: Vec3 };
+  /** The IK follow's orientation slerp: "shortest" (default) or "paper" (`setIkSlerp`). */
+  ikSlerp: "shortest" | "paper";
   /** E3: the environment draws its obstacle every episode and its policies see it. */
   obstacleRandom: boolean;
   obstacleScreen: [number, number] | null; obstacleMoved: boolean;
@@ -159,6 +185,82 @@ pub(super) fn plan_info(plan: &Plan) -> Result<JsValue, JsValue> {
         ),
         ("observations", observations.into()),
         ("actions", actions.into()),
+    ])
+}
+
+/// Figures and path of one side of a comparison.
+fn figures(f: &Figures, path: &[[f32; 3]]) -> Vec<(&'static str, JsValue)> {
+    vec![
+        ("jointLength", f.joint_length.into()),
+        ("toolLength", f.tool_length.into()),
+        (
+            "minClearance",
+            f.min_clearance.map_or(JsValue::NULL, JsValue::from),
+        ),
+        ("planMs", f.plan_ms.into()),
+        (
+            "path",
+            path.iter().map(|p| numbers32(p)).collect::<Array>().into(),
+        ),
+    ]
+}
+
+/// A box as `{ min, max }`.
+fn region(b: &robots::Aabb) -> Result<JsValue, JsValue> {
+    object(&[("min", point(b.min)), ("max", point(b.max))])
+}
+
+/// A comparison as `compare()` and `comparison()` return it.
+pub(super) fn comparison_info(c: &Comparison, playing: Option<Side>) -> Result<JsValue, JsValue> {
+    let p = &c.policy;
+    let mut policy = vec![
+        ("id", JsValue::from_str(&p.id)),
+        ("outcome", p.outcome.as_str().into()),
+        ("steps", (p.steps as f64).into()),
+    ];
+    policy.extend(figures(&p.figures, &p.tool_path));
+    let mut planner = vec![("name", JsValue::from_str(crate::compare::PLANNER_NAME))];
+    match &c.planner {
+        Ok(side) => {
+            planner.extend([
+                ("found", JsValue::TRUE),
+                ("error", JsValue::NULL),
+                (
+                    "waypoints",
+                    side.waypoints
+                        .iter()
+                        .map(|q| numbers(q))
+                        .collect::<Array>()
+                        .into(),
+                ),
+                ("samples", (side.samples as f64).into()),
+            ]);
+            planner.extend(figures(&side.figures, &side.tool_path));
+        }
+        Err(failure) => planner.extend([
+            ("found", JsValue::FALSE),
+            ("error", failure.error.to_string().into()),
+            ("waypoints", Array::new().into()),
+            ("samples", JsValue::NULL),
+            ("planMs", failure.plan_ms.into()),
+        ]),
+    }
+    let [a, b] = c.summary();
+    object(&[
+        ("seed", (c.seed as f64).into()),
+        ("policy", object(&policy)?),
+        ("planner", object(&planner)?),
+        (
+            "playing",
+            playing.map_or(JsValue::NULL, |s| s.as_str().into()),
+        ),
+        (
+            "summary",
+            [JsValue::from_str(&a), JsValue::from_str(&b)]
+                .iter()
+                .collect::<Array>()
+                .into(),
+        ),
     ])
 }
 
@@ -319,6 +421,16 @@ impl WebApp {
             ("targetScreen", screen(p.target())),
             ("eeScreen", screen(p.ee_position())),
             ("obstacle", p.obstacle().map_or(JsValue::NULL, point)),
+            ("searchBox", region(&p.env().search_box)?),
+            (
+                "ikSlerp",
+                match p.ik_slerp() {
+                    kinematics::SlerpMode::Paper => "paper",
+                    kinematics::SlerpMode::ShortestPath => "shortest",
+                }
+                .into(),
+            ),
+            ("targetBox", region(&p.env().target_box)?),
             (
                 "obstacleRadius",
                 p.obstacle_radius().map_or(JsValue::NULL, JsValue::from),
@@ -353,7 +465,8 @@ impl WebApp {
             ("plan", plan),
             (
                 "playing",
-                (p.driver().is_animating() && !clock.is_paused()).into(),
+                ((p.driver().is_animating() || p.planner_played().is_some()) && !clock.is_paused())
+                    .into(),
             ),
             ("paused", clock.is_paused().into()),
             ("speed", clock.speed().into()),
