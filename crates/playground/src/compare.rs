@@ -506,11 +506,18 @@ mod tests {
         }
     }
 
+    /// The UR3's E2 policy from home to the far corner of its target box, compared.
     fn e2_comparison(seed: u64) -> (Comparison, Plan) {
+        let policy = ur3_e2();
+        let target = policy.env().spec().target_box.max;
+        e2_comparison_to(target, seed)
+    }
+
+    /// The UR3's E2 policy from home to `target`, with E2's obstacle, compared.
+    fn e2_comparison_to(target: glam::DVec3, seed: u64) -> (Comparison, Plan) {
         let policy = ur3_e2();
         let env = policy.env();
         let start = StartState::at_rest(env.robot(), &env.spec().home).unwrap();
-        let target = env.spec().target_box.max;
         let obstacle = env.obstacle().copied();
         let plan = policy.plan(&start, target, obstacle.as_ref()).unwrap();
         let package = robots::builtin("ur3").unwrap();
@@ -605,25 +612,8 @@ mod tests {
 
     #[test]
     fn a_target_inside_the_obstacle_is_a_typed_failure() {
-        let policy = ur3_e2();
-        let env = policy.env();
-        let start = StartState::at_rest(env.robot(), &env.spec().home).unwrap();
-        let obstacle = *env.obstacle().unwrap();
-        let plan = policy
-            .plan(&start, obstacle.centre, Some(&obstacle))
-            .unwrap();
-        let package = robots::builtin("ur3").unwrap();
-        let c = Comparison::run(
-            &policy,
-            &plan,
-            &package,
-            EnvId::E2,
-            Some(obstacle),
-            0,
-            &RrtConfig::default(),
-            &ticking(),
-        )
-        .unwrap();
+        let centre = ur3_e2().env().obstacle().unwrap().centre;
+        let (c, _) = e2_comparison_to(centre, 0);
         let failure = c.planner.as_ref().unwrap_err();
         assert!(
             matches!(
