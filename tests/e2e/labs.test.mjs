@@ -17,7 +17,7 @@ useSiteAndBrowser();
 const labsDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../docs/labs');
 
 /** A sheet's page address and its page blocks, in order. */
-export function pageSteps(markdown) {
+function pageSteps(markdown) {
   const page = markdown.match(/<!-- page: (\?[^ ]*) -->/)?.[1] ?? null;
   const blocks = [];
   const fence = /^( *)```js page\n([\s\S]*?)^\1```$/gm;

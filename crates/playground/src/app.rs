@@ -584,12 +584,16 @@ impl Playground {
         moved
     }
 
+    /// Whether the robot is moving on the clock: the driver animates, or the comparison's
+    /// planner path plays, and the clock is not paused.
+    pub fn is_playing(&self) -> bool {
+        (self.driver().is_animating() || self.playback.is_some()) && !self.clock.is_paused()
+    }
+
     /// Whether the frame loop should keep running without input: the driver is animating (and
     /// the clock not paused), a drag is in progress, or the success map is filling in.
     pub fn wants_frames(&self) -> bool {
-        ((self.driver().is_animating() || self.playback.is_some()) && !self.clock.is_paused())
-            || self.is_dragging()
-            || self.map_pending()
+        self.is_playing() || self.is_dragging() || self.map_pending()
     }
 
     /// Sets every joint (clamped to its limits); the verdict becomes [`FollowVerdict::Manual`],

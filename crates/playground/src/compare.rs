@@ -192,7 +192,7 @@ impl Comparison {
             outcome: replanned.outcome(),
             steps: replanned.len(),
             figures: Figures {
-                joint_length: joint_length(&states),
+                joint_length: planner::path_length(&states),
                 tool_length,
                 min_clearance,
                 plan_ms: policy_ms,
@@ -333,7 +333,7 @@ pub fn table_html(c: &Comparison) -> String {
 /// Path lengths, clearance and planning time, for people.
 fn figures_text(f: &Figures) -> String {
     let clearance = f.min_clearance.map_or(String::new(), |c| {
-        format!(" · clearance {:.1} cm", 100.0 * c)
+        format!(" · clearance {:.1} mm", 1000.0 * c)
     });
     format!(
         "joints {:.2} rad · tool {:.1} cm{clearance} · planned in {:.1} ms",
@@ -363,11 +363,6 @@ fn policy_states(policy: &Planner, plan: &Plan) -> Vec<Vec<f64>> {
         }
     }
     states
-}
-
-/// Joint-space length of a sequence of states.
-fn joint_length(states: &[Vec<f64>]) -> f64 {
-    planner::path_length(states)
 }
 
 /// `path` with states inserted so that consecutive ones are at most `resolution` apart.
@@ -461,17 +456,10 @@ impl PathPlayback {
         let s = self
             .profile
             .position(0.0, length, self.t_ms / 1000.0, self.duration_ms / 1000.0);
-        let Some(last) = self.waypoints.last() else {
-            return Vec::new();
-        };
-        // The segment holding arc length `s`.
-        let k = self.along.partition_point(|&a| a <= s);
-        if k == 0 || k >= self.along.len() {
-            return if k == 0 {
-                self.waypoints[0].clone()
-            } else {
-                last.clone()
-            };
+        // The segment holding arc length `s` (`along[0]` is 0 and `s` is not negative).
+        let k = self.along.partition_point(|&a| a <= s).max(1);
+        if k >= self.along.len() {
+            return self.waypoints.last().cloned().unwrap_or_default();
         }
         let (a, b) = (self.along[k - 1], self.along[k]);
         let t = if b > a { (s - a) / (b - a) } else { 1.0 };
@@ -490,7 +478,7 @@ impl PathPlayback {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use std::cell::Cell;
 
     use super::*;
@@ -498,7 +486,7 @@ mod tests {
     use crate::plan::tests::ur3_e2;
 
     /// A clock that moves 1 ms per reading.
-    fn ticking() -> impl Fn() -> f64 {
+    pub(crate) fn ticking() -> impl Fn() -> f64 {
         let t = Cell::new(0.0);
         move || {
             t.set(t.get() + 1.0);

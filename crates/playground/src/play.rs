@@ -195,16 +195,16 @@ impl PolicyDriver {
         Ok(())
     }
 
-    /// Plays the plan again from its start (the demo loop stops); returns the joints it starts
-    /// from (`None` without a plan).
-    pub fn replay(&mut self) -> Option<Vec<f64>> {
-        let start = self.plan.as_ref()?.start.joints.clone();
+    /// Plays the plan again from its start (the demo loop stops); nothing without a plan.
+    pub fn replay(&mut self) {
+        if self.plan.is_none() {
+            return;
+        }
         self.stop_demo();
         self.phase = Phase::Step {
             index: 0,
             t_ms: 0.0,
         };
-        Some(start)
     }
 
     /// Stops playing and keeps the plan (another path is about to play: the comparison's).

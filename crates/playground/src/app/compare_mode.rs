@@ -84,9 +84,7 @@ impl Playground {
             return Err(PlaygroundError::NoComparison);
         };
         match side {
-            Side::Policy => {
-                policy.replay();
-            }
+            Side::Policy => policy.replay(),
             Side::Planner => policy.stop_playing(),
         }
         self.playback = playback;
@@ -118,20 +116,11 @@ impl Playground {
 
 #[cfg(test)]
 mod tests {
-    use std::cell::Cell;
-
     use robots::EnvId;
 
     use super::*;
     use crate::Mode;
-
-    fn ticking() -> impl Fn() -> f64 {
-        let t = Cell::new(0.0);
-        move || {
-            t.set(t.get() + 0.5);
-            t.get()
-        }
-    }
+    use crate::compare::tests::ticking;
 
     fn e2_policy_mode() -> Playground {
         let mut p = Playground::with_env("ur3", EnvId::E2).unwrap();

@@ -463,11 +463,7 @@ impl WebApp {
             ("policyMessage", message.into()),
             ("policies", policies.into()),
             ("plan", plan),
-            (
-                "playing",
-                ((p.driver().is_animating() || p.planner_played().is_some()) && !clock.is_paused())
-                    .into(),
-            ),
+            ("playing", p.is_playing().into()),
             ("paused", clock.is_paused().into()),
             ("speed", clock.speed().into()),
             (
