@@ -13,11 +13,15 @@
 //   reachlab.startDemo(), stopDemo(), randomTarget(), showSuccessMap(bool, z), link()
 //   await reachlab.loadRobotFiles([{ name, bytes }]) -> the robot derived, or the files missing
 //   await reachlab.dropFiles([{ path, file }])       -> what a drop onto the page does
+//   reachlab.loadTrainedPolicy(json, weights)        -> plays an actor trained in this tab
+//   reachlab.train.start({ algo, her, preset, seed, overrides }), pause(), resume(), stop(),
+//   download(), status(), until(predicate, ms)       -> training in the tab (web/train.js)
 //
 // After a panic the module has aborted: every call then throws an Error naming the panic (and
 // a call in flight rejects) instead of calling into it; the page shows the panic and a reload
 // button. Once loaded, the page also works offline (sw.js).
 import init, { start } from './playground.js';
+import { setupTraining } from './train.js';
 
 const root = document.documentElement;
 const message = document.getElementById('message');
@@ -192,6 +196,7 @@ window.addEventListener(
 try {
   await init(); // fetches playground_bg.wasm beside playground.js
   window.reachlab = guard(await start());
+  window.reachlab.train = setupTraining(window.reachlab);
   root.dataset.ready = 'true';
   keepOffline();
 } catch (error) {

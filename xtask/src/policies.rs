@@ -84,6 +84,33 @@ fn figures(meta: &Value) -> Value {
     }
 }
 
+/// The most points of a shipped curve in the site.
+const CURVE_POINTS: usize = 200;
+
+/// `{ "points": [[timesteps, success rate], ...] }` from a `progress.csv` (its first and fifth
+/// columns, `time/total_timesteps` and `rollout/success_rate`), thinned to at most
+/// [`CURVE_POINTS`] rows evenly spaced, the last row kept.
+fn curve(progress_csv: &str) -> Value {
+    let rows: Vec<(u64, f64)> = progress_csv
+        .lines()
+        .skip(1)
+        .filter_map(|line| {
+            let mut cols = line.split(',');
+            let t = cols.next()?.parse().ok()?;
+            let s: f64 = cols.nth(3)?.parse().ok()?;
+            s.is_finite().then_some((t, s))
+        })
+        .collect();
+    let stride = rows.len().div_ceil(CURVE_POINTS).max(1);
+    let mut points: Vec<(u64, f64)> = rows.iter().copied().step_by(stride).collect();
+    if let (Some(&last), Some(&kept)) = (rows.last(), points.last())
+        && last != kept
+    {
+        points.push(last);
+    }
+    json!({ "points": points.iter().map(|&(t, s)| json!([t, s])).collect::<Vec<_>>() })
+}
+
 /// Copies every policy into `<site>/policies/` and writes the manifest; returns it.
 pub fn copy_into_site(root: &Path, site: &Path) -> Result<Value> {
     let out_root = site.join("policies");
@@ -130,6 +157,20 @@ pub fn copy_into_site(root: &Path, site: &Path) -> Result<Value> {
             let bytes = std::fs::metadata(&to)?.len();
             files.push(json!({
                 "name": name, "bytes": bytes, "gzip_bytes": crate::web::gzip_size(&to)?,
+            }));
+        }
+        // The run's success-rate curve, thinned, for the Train panel to draw beside a run of the
+        // same robot, environment and algorithm.
+        let log = policy.dir.join("progress.csv");
+        if log.is_file() {
+            let to = dest.join("curve.json");
+            let text = std::fs::read_to_string(&log)
+                .with_context(|| format!("reading {}", log.display()))?;
+            std::fs::write(&to, serde_json::to_string(&curve(&text))?)
+                .with_context(|| format!("writing {}", to.display()))?;
+            files.push(json!({
+                "name": "curve.json", "bytes": std::fs::metadata(&to)?.len(),
+                "gzip_bytes": crate::web::gzip_size(&to)?,
             }));
         }
         entries.push(json!({
@@ -230,6 +271,15 @@ mod tests {
         assert_eq!(td3["her"], false);
         assert_eq!(td3["evaluation"]["episodes"], 100);
         assert!(site.join("policies/ur3/e1/td3/actor.bpk").is_file());
+        // The shipped run's curve, thinned, for the Train panel.
+        let curve: Value = serde_json::from_str(
+            &std::fs::read_to_string(site.join("policies/ur3/e1/td3/curve.json")).unwrap(),
+        )
+        .unwrap();
+        let points = curve["points"].as_array().unwrap();
+        assert!((2..=CURVE_POINTS + 1).contains(&points.len()), "{}", points.len());
+        assert!(points.windows(2).all(|w| w[0][0].as_u64() < w[1][0].as_u64()));
+        assert!(points.last().unwrap()[0].as_u64() > Some(99_000), "{points:?}");
         assert!(site.join("policies/manifest.json").is_file());
         let weights = td3["files"]
             .as_array()

@@ -27,7 +27,13 @@ use anyhow::{Context as _, Result, bail};
 use crate::{policies, tools};
 
 /// The page's static files, copied from `web/` into the site.
-const STATIC_FILES: &[&str] = &["index.html", "main.js", "style.css"];
+const STATIC_FILES: &[&str] = &[
+    "index.html",
+    "main.js",
+    "style.css",
+    "train.js",
+    "train-worker.js",
+];
 
 /// The files the page loads (its weight): the wasm module, its JS glue and the static files.
 const PAGE_FILES: &[&str] = &[
@@ -36,6 +42,7 @@ const PAGE_FILES: &[&str] = &[
     "index.html",
     "main.js",
     "style.css",
+    "train.js",
     "sw.js",
 ];
 
@@ -89,8 +96,18 @@ pub fn build(root: &Path, install: bool) -> Result<PathBuf> {
         setup(root)?;
     }
     let pkg = target_dir(root).join("playground-pkg");
+    // The commit a policy trained in the tab records as its provenance.
+    let commit = Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .current_dir(root)
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+        .unwrap_or_else(|| "unknown".to_owned());
     tools::run(
         Command::new("wasm-pack")
+            .env("REACHLAB_GIT_COMMIT", commit)
             .args(["build", "crates/playground", "--target", "web"])
             .args([
                 "--profile",

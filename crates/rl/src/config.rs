@@ -16,6 +16,26 @@ use toml::{Table, Value};
 pub const PAPER_CODE: &str = include_str!("../presets/paper-code.toml");
 /// The preset with the paper's Table A1 values (OpenAI Baselines' HER defaults).
 pub const PAPER_TABLE_A1: &str = include_str!("../presets/paper-table-a1.toml");
+/// A preset of our own for training in a browser tab: small networks, found by measurement
+/// (see the file).
+pub const FAST: &str = include_str!("../presets/fast.toml");
+/// Every preset's name, the default first.
+pub const PRESETS: [&str; 3] = ["paper-code", "paper-table-a1", "fast"];
+
+/// The text of the preset `name` (one of [`PRESETS`]).
+///
+/// # Errors
+/// [`ConfigError::UnknownPreset`].
+pub fn preset_text(name: &str) -> Result<&'static str, ConfigError> {
+    match name {
+        "paper-code" => Ok(PAPER_CODE),
+        "paper-table-a1" => Ok(PAPER_TABLE_A1),
+        "fast" => Ok(FAST),
+        _ => Err(ConfigError::UnknownPreset {
+            name: name.to_owned(),
+        }),
+    }
+}
 
 /// The most transitions a replay buffer may hold: ten times the paper's (and SB3's) 10^6. The
 /// buffer grows as it fills; at this cap it holds ≈ 2 GB (an E3 transition is ≈ 0.2 kB), more
@@ -60,7 +80,7 @@ pub enum ConfigError {
         reason: &'static str,
     },
     /// No such preset.
-    #[error("unknown preset `{name}` (paper-code or paper-table-a1)")]
+    #[error("unknown preset `{name}` (paper-code, paper-table-a1 or fast)")]
     UnknownPreset {
         /// The name.
         name: String,
@@ -287,21 +307,12 @@ fn check(
 }
 
 impl AlgoConfig {
-    /// Resolves a preset by name (`paper-code` or `paper-table-a1`).
+    /// Resolves a preset by name (one of [`PRESETS`]).
     ///
     /// # Errors
     /// An unknown preset, or as [`AlgoConfig::resolve`].
     pub fn preset(name: &str, algo: Algo, her: bool) -> Result<Self, ConfigError> {
-        let text = match name {
-            "paper-code" => PAPER_CODE,
-            "paper-table-a1" => PAPER_TABLE_A1,
-            _ => {
-                return Err(ConfigError::UnknownPreset {
-                    name: name.to_owned(),
-                });
-            }
-        };
-        Self::resolve(text, algo, her, &Table::new())
+        Self::resolve(preset_text(name)?, algo, her, &Table::new())
     }
 
     /// Resolves a preset text for `algo` (with HER if `her`), then `overrides` (keys of the

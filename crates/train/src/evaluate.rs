@@ -29,12 +29,61 @@ pub fn policy_dir(dir: &Path) -> Option<PathBuf> {
     }
 }
 
+/// Whether `path` is a policy's zip (what the page's Train panel downloads: `policy.json` and
+/// its weights).
+pub fn is_policy_zip(path: &Path) -> bool {
+    path.is_file()
+        && path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("zip"))
+}
+
+/// `policy.json` and the weights it names from a zip, each within [`MAX_POLICY_FILE_BYTES`].
+fn read_zip(path: &Path) -> Result<(String, Vec<u8>)> {
+    use std::io::Read as _;
+    let file = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
+    let mut zip = zip::ZipArchive::new(file)
+        .with_context(|| format!("{}: not a zip archive", path.display()))?;
+    let mut read = |name: &str| -> Result<Vec<u8>> {
+        let entry = zip
+            .by_name(name)
+            .with_context(|| format!("{}: no `{name}` in the archive", path.display()))?;
+        if entry.size() > MAX_POLICY_FILE_BYTES {
+            anyhow::bail!(
+                "{}: `{name}` has {} bytes, more than {MAX_POLICY_FILE_BYTES}",
+                path.display(),
+                entry.size()
+            );
+        }
+        let mut out = Vec::new();
+        entry
+            .take(MAX_POLICY_FILE_BYTES + 1)
+            .read_to_end(&mut out)
+            .with_context(|| format!("{}: reading `{name}`", path.display()))?;
+        Ok(out)
+    };
+    let json = String::from_utf8(read("policy.json")?)
+        .with_context(|| format!("{}: `policy.json` is not UTF-8", path.display()))?;
+    let meta: policy::PolicyMeta = serde_json::from_str(&json)
+        .map_err(|e| anyhow::anyhow!("{}: policy.json: {e}", path.display()))?;
+    let weights = read(&meta.weights)?;
+    Ok((json, weights))
+}
+
 /// Loads a policy and the environment it was trained in (rebuilt from the policy's own
-/// description of it).
+/// description of it), from a policy folder, a run directory, or a policy's zip.
 ///
 /// # Errors
 /// Missing or malformed files, weights that do not fit.
 pub fn load(dir: &Path) -> Result<(Policy, ReachEnv, RunSettings)> {
+    if is_policy_zip(dir) {
+        let (json, weights) = read_zip(dir)?;
+        let (policy, env) = eval::load_policy(&json, &weights, &Device::flex())
+            .map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
+        let descriptor = eval::descriptor_of(&policy)?;
+        let settings = RunSettings::from_descriptor(&descriptor, &policy.meta().algo);
+        return Ok((policy, env, settings));
+    }
     let pdir = policy_dir(dir)
         .with_context(|| format!("no policy.json in {} or its model/", dir.display()))?;
     let json_path = pdir.join("policy.json");

@@ -57,7 +57,8 @@ struct TrainArgs {
     /// Use Hindsight Experience Replay.
     #[arg(long)]
     her: bool,
-    /// paper-code (what the paper's code ran; default) or paper-table-a1.
+    /// paper-code (what the paper's code ran; default), paper-table-a1, or fast (small networks
+    /// for training in a browser tab).
     #[arg(long)]
     preset: Option<String>,
     /// Seed of the whole run.
@@ -94,7 +95,8 @@ struct TrainArgs {
 enum Command {
     /// The paper's metrics: Tables 1–4 from a training log, Tables 5–6 over seeded random targets.
     Eval {
-        /// A run directory or a policy directory (pretrained/<robot>/<env>/<algo>).
+        /// A run directory, a policy directory (pretrained/<robot>/<env>/<algo>), or a policy's
+        /// zip (the page's Train panel downloads one).
         dir: Option<PathBuf>,
         /// A training log to evaluate instead (reachlab's progress.csv or the paper's curves).
         #[arg(long)]
@@ -481,7 +483,7 @@ fn main() -> Result<()> {
                 out.insert("training_log".into(), serde_json::to_value(&m)?);
             }
             if let Some(d) = &dir
-                && train::evaluate::policy_dir(d).is_some()
+                && (train::evaluate::policy_dir(d).is_some() || train::evaluate::is_policy_zip(d))
             {
                 let (policy, mut env, _) = train::evaluate::load(d)?;
                 let (m, _) = train::evaluate::evaluate(&policy, &mut env, episodes, seed)?;

@@ -1,7 +1,7 @@
 //! What a run is: robot, environment, algorithm, preset, seed, environment options and
 //! hyperparameter overrides — from flags and/or a TOML file, checked key by key.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 pub use env::EnvOptions;
 use env::{EnvDescriptor, ReachConfig};
 use rl::{Algo, AlgoConfig};
@@ -21,7 +21,7 @@ pub struct RunSettings {
     /// Hindsight Experience Replay.
     #[serde(default)]
     pub her: bool,
-    /// `paper-code` (default) or `paper-table-a1`.
+    /// `paper-code` (default), `paper-table-a1` or `fast`.
     #[serde(default = "default_preset")]
     pub preset: String,
     /// Seed of everything random in the run.
@@ -92,13 +92,8 @@ impl RunSettings {
     /// # Errors
     /// Unknown preset, unknown key, impossible value.
     pub fn algo_config(&self) -> Result<AlgoConfig> {
-        let text = match self.preset.as_str() {
-            "paper-code" => rl::config::PAPER_CODE,
-            "paper-table-a1" => rl::config::PAPER_TABLE_A1,
-            other => bail!("unknown preset `{other}` (paper-code or paper-table-a1)"),
-        };
         Ok(AlgoConfig::resolve(
-            text,
+            rl::config::preset_text(&self.preset)?,
             self.algo()?,
             self.her,
             &self.overrides,

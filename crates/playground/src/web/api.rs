@@ -17,6 +17,9 @@ use super::state::{comparison_info, map_info, metrics, object, plan_info, policy
 use super::{WebApp, js_error};
 use crate::{Mode, PlaygroundError, Side, ViewOptions};
 
+/// The policy id of a run training in the tab.
+pub(super) const TRAINED_IN_TAB: &str = "trained in this tab";
+
 /// The speeds the page offers (`setSpeed` accepts any in between).
 pub(super) const SPEEDS: (f64, f64) = (0.25, 8.0);
 
@@ -360,6 +363,27 @@ impl WebHandle {
                 .await
                 .map_err(|e| error(&e))
         })
+    }
+
+    /// Plays the actor of a run training in this tab (what `web/train.js` receives from its
+    /// worker: `policy.json`'s text and the weights' bytes) for the scene shown, as the policy
+    /// "trained in this tab"; returns the state. Throws for files that do not load or a policy
+    /// for another robot or environment than the one shown (the page goes on as it was).
+    #[wasm_bindgen(js_name = loadTrainedPolicy, unchecked_return_type = "State")]
+    pub fn load_trained_policy(&self, json: &str, weights: &[u8]) -> Result<JsValue, JsError> {
+        if stopped() {
+            return Err(JsError::new("the playground has stopped; reload the page"));
+        }
+        super::dropped::install(
+            &self.shared,
+            TRAINED_IN_TAB,
+            json,
+            weights,
+            "policy.json",
+            "actor.bpk",
+        )
+        .map_err(|e| JsError::new(&e))?;
+        self.state()
     }
 
     /// Switches environment (`"e1"` or `"e2"`) and loads its default policy; resolves to the

@@ -144,6 +144,23 @@ async fn load(shared: &Rc<Shared>, files: &[File]) -> Result<(), String> {
         }
     }
     let id = dropped_id(json_name, weights_name);
+    install(shared, &id, &json, &weights, json_name, weights_name)
+}
+
+/// Plays the policy of `json` and `weights` (named `json_name`, `weights_name` in messages)
+/// for the scene shown, as `id`: a dropped policy, or the actor of a run training in the tab.
+///
+/// # Errors
+/// Files that do not load, or a policy for another robot or environment than the one shown.
+pub(super) fn install(
+    shared: &Rc<Shared>,
+    id: &str,
+    json: &str,
+    weights: &[u8],
+    json_name: &str,
+    weights_name: &str,
+) -> Result<(), String> {
+    let id = id.to_owned();
     // A dropped robot's policy is rebuilt for that robot.
     let package = {
         let app = shared.app.borrow();
@@ -151,7 +168,7 @@ async fn load(shared: &Rc<Shared>, files: &[File]) -> Result<(), String> {
             .is_dropped_robot()
             .then(|| app.playground.package().clone())
     };
-    let planner = Planner::from_bytes_for(&id, &json, &weights, &Device::flex(), package).map_err(
+    let planner = Planner::from_bytes_for(&id, json, weights, &Device::flex(), package).map_err(
         |e| match e.policy_file(json_name, weights_name) {
             Some(file) => format!("`{file}`: {e}"),
             None => e.to_string(),
