@@ -1,26 +1,28 @@
-// The training worker: a module Web Worker with its own instance of the playground's wasm. It
-// trains a `TrainWorker` (crates/playground/src/web/train_worker.rs) in slices of about 50 ms,
+// The training worker: a module Web Worker with the training module (trainer.js and its wasm,
+// crates/train-web, a bundle of its own: the page does not load it until a run starts). It
+// trains a `TrainWorker` (crates/train-web/src/worker.rs) in slices of about 50 ms,
 // reads its messages between slices, and posts progress, the curve and, every few seconds, the
 // current actor to the page (web/train.js). The run is kept in IndexedDB (`reachlab-training`):
 // a checkpoint every few seconds and at every pause, the finished policy at the end, so closing
 // the tab loses nothing that was saved and Resume continues after a reload.
 //
-// Messages in:  { type: 'start', spec }, { type: 'pause' }, { type: 'resume' }, { type: 'stop' },
+// Messages in:  { type: 'start', spec, saveEveryMs? }, { type: 'pause' }, { type: 'resume' }, { type: 'stop' },
 //               { type: 'saved' } (what IndexedDB holds), { type: 'forget' }, { type: 'download' }
 // Messages out: { type: 'ready' }, { type: 'progress', state, progress, points, stepsPerSecond },
 //               { type: 'policy', json, weights }, { type: 'saved', run }, { type: 'evaluation', evaluation },
 //               { type: 'download', name, bytes }, { type: 'error', message, state }
-import init, { TrainWorker, policyZipOf, downloadNameOf } from './playground.js';
+import init, { TrainWorker, policyZipOf, downloadNameOf } from './trainer.js';
 
 const DB_NAME = 'reachlab-training';
 const STORE = 'runs';
 const KEY = 'current';
+const SUMMARY_KEY = 'current-summary';
 /** A slice of training lasts about this long before messages are read. */
 const SLICE_MS = 50;
 /** The page gets the current actor this often. */
 const POLICY_EVERY_MS = 3000;
-/** The run is checkpointed this often (and at every pause and at the end). */
-const SAVE_EVERY_MS = 10000;
+/** The run is checkpointed this often by default (and at every pause and at the end). */
+let saveEveryMs = 10000;
 
 let trainer = null;
 /** A finished run restored from IndexedDB (its policy and curve; no trainer). */
@@ -77,10 +79,22 @@ async function withStore(mode, body) {
   }
 }
 
-/** Keeps `record` as the run; a quota error (or any other) rejects and the last record stays. */
-const save = (record) => withStore('readwrite', (store) => store.put(record, KEY));
+/**
+ * Keeps `record` as the run, and its summary under `SUMMARY_KEY` (what the page reads without
+ * starting this worker), in one transaction: a quota error (or any other) rejects, and the last
+ * record and summary stay.
+ */
+const save = (record) =>
+  withStore('readwrite', (store) => {
+    store.put(record, KEY);
+    return store.put(summary(record), SUMMARY_KEY);
+  });
 const load = () => withStore('readonly', (store) => store.get(KEY));
-const forget = () => withStore('readwrite', (store) => store.delete(KEY));
+const forget = () =>
+  withStore('readwrite', (store) => {
+    store.delete(KEY);
+    return store.delete(SUMMARY_KEY);
+  });
 
 function summary(record) {
   if (!record) return null;
@@ -164,7 +178,7 @@ async function loop() {
     sendProgress();
     const now = performance.now();
     if (now - lastPolicy > POLICY_EVERY_MS) sendPolicy();
-    if (now - lastSave > SAVE_EVERY_MS) {
+    if (now - lastSave > saveEveryMs) {
       try {
         await checkpoint();
       } catch (error) {
@@ -273,6 +287,7 @@ self.onmessage = async (event) => {
   try {
     switch (message.type) {
       case 'start':
+        if (Number.isFinite(message.saveEveryMs) && message.saveEveryMs > 0) saveEveryMs = message.saveEveryMs;
         start(message.spec);
         break;
       case 'pause':

@@ -2,8 +2,9 @@
 // training worker (web/train-worker.js) that trains while the page keeps drawing. Published as
 // `window.reachlab.train` (see the README):
 //
-//   reachlab.train.start({ algo, her, preset, seed, overrides })  -> the run's spec
+//   reachlab.train.start({ algo, her, preset, seed, overrides, saveEveryMs })  -> the run's spec
 //   reachlab.train.pause(), resume(), stop(), download(), forget()
+//   await reachlab.train.saved()  -> the summary of the run this browser keeps, or null
 //   reachlab.train.status()  -> { state, progress, points, stepsPerSecond, evaluation, saved, error, message }
 //   await reachlab.train.until((status) => boolean, timeoutMs)
 //
@@ -16,6 +17,31 @@ const CURVE_COLOURS = { run: '#2bb3c0', shipped: '#9a9a9a', threshold: '#c0a02b'
 const THRESHOLD = { e1: 0.98 };
 
 const el = (id) => document.getElementById(id);
+
+/** The summary of the run the worker keeps in IndexedDB (web/train-worker.js), or null. */
+function savedSummary() {
+  return new Promise((resolve, reject) => {
+    if (!globalThis.indexedDB) {
+      resolve(null);
+      return;
+    }
+    const request = indexedDB.open('reachlab-training', 1);
+    request.onupgradeneeded = () => request.result.createObjectStore('runs');
+    request.onerror = () => reject(request.error);
+    request.onsuccess = () => {
+      const db = request.result;
+      const get = db.transaction('runs', 'readonly').objectStore('runs').get('current-summary');
+      get.onsuccess = () => {
+        db.close();
+        resolve(get.result ?? null);
+      };
+      get.onerror = () => {
+        db.close();
+        reject(get.error);
+      };
+    };
+  });
+}
 
 export function setupTraining(reachlab) {
   const ui = {
@@ -276,7 +302,7 @@ export function setupTraining(reachlab) {
       startedAt: performance.now(),
       elapsedMs: 0,
     });
-    worker.postMessage({ type: 'start', spec });
+    worker.postMessage({ type: 'start', spec, saveEveryMs: options?.saveEveryMs });
     fetchShipped(spec);
     changed();
     return spec;
@@ -343,10 +369,16 @@ export function setupTraining(reachlab) {
   ui.stop.addEventListener('click', () => guarded(send)('stop').catch(() => {}));
   ui.download.addEventListener('click', () => guarded(download)().catch(() => {}));
 
-  // What this browser keeps from an earlier visit: Resume continues it.
-  ensureWorker()
-    .then(() => worker.postMessage({ type: 'saved' }))
-    .catch((error) => showError(`The training worker could not start: ${error?.message ?? error}`));
+  // What this browser keeps from an earlier visit (Resume continues it), read without starting
+  // the worker: the training module is fetched only when a run starts or resumes.
+  savedSummary()
+    .then((run) => {
+      if (run && !status.saved && status.state === 'idle') {
+        status.saved = run;
+        changed();
+      }
+    })
+    .catch((error) => console.warn('No saved run could be read:', error?.message ?? error));
   render();
 
   return {
@@ -358,5 +390,6 @@ export function setupTraining(reachlab) {
     download: guarded(download),
     status: snapshot,
     until,
+    saved: savedSummary,
   };
 }

@@ -277,9 +277,20 @@ mod tests {
         )
         .unwrap();
         let points = curve["points"].as_array().unwrap();
-        assert!((2..=CURVE_POINTS + 1).contains(&points.len()), "{}", points.len());
-        assert!(points.windows(2).all(|w| w[0][0].as_u64() < w[1][0].as_u64()));
-        assert!(points.last().unwrap()[0].as_u64() > Some(99_000), "{points:?}");
+        assert!(
+            (2..=CURVE_POINTS + 1).contains(&points.len()),
+            "{}",
+            points.len()
+        );
+        assert!(
+            points
+                .windows(2)
+                .all(|w| w[0][0].as_u64() < w[1][0].as_u64())
+        );
+        assert!(
+            points.last().unwrap()[0].as_u64() > Some(99_000),
+            "{points:?}"
+        );
         assert!(site.join("policies/manifest.json").is_file());
         let weights = td3["files"]
             .as_array()

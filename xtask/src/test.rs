@@ -38,6 +38,8 @@ pub const WASM_NODE_PACKAGES: &[&str] = &[
     "policy",
     "eval",
     "rl",
+    "session",
+    "train-web",
     "planner",
     "reachlab-tests",
     // Not `playground`: its drop logic runs natively here and as wasm in Chromium (the e2e

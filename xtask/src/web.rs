@@ -27,6 +27,9 @@ use anyhow::{Context as _, Result, bail};
 use crate::{policies, tools};
 
 /// The page's static files, copied from `web/` into the site.
+/// The training worker's files, fetched only when a run starts (not part of the page weight).
+const TRAINER_FILES: &[&str] = &["trainer_bg.wasm", "trainer.js", "train-worker.js"];
+
 const STATIC_FILES: &[&str] = &[
     "index.html",
     "main.js",
@@ -96,7 +99,10 @@ pub fn build(root: &Path, install: bool) -> Result<PathBuf> {
         setup(root)?;
     }
     let pkg = target_dir(root).join("playground-pkg");
-    // The commit a policy trained in the tab records as its provenance.
+    wasm_pack(root, "crates/playground", "playground", &pkg, &[])?;
+    // The training worker's module (fetched only when a run starts), with the commit a policy
+    // trained in the tab records as its provenance.
+    let trainer_pkg = target_dir(root).join("train-web-pkg");
     let commit = Command::new("git")
         .args(["rev-parse", "HEAD"])
         .current_dir(root)
@@ -105,21 +111,12 @@ pub fn build(root: &Path, install: bool) -> Result<PathBuf> {
         .filter(|o| o.status.success())
         .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
         .unwrap_or_else(|| "unknown".to_owned());
-    tools::run(
-        Command::new("wasm-pack")
-            .env("REACHLAB_GIT_COMMIT", commit)
-            .args(["build", "crates/playground", "--target", "web"])
-            .args([
-                "--profile",
-                "web",
-                "--mode",
-                "no-install",
-                "--no-opt",
-                "--no-pack",
-            ])
-            .args(["--out-name", "playground", "--out-dir"])
-            .arg(&pkg)
-            .current_dir(root),
+    wasm_pack(
+        root,
+        "crates/train-web",
+        "trainer",
+        &trainer_pkg,
+        &[("REACHLAB_GIT_COMMIT", &commit)],
     )?;
 
     let site = site_dir(root);
@@ -134,16 +131,22 @@ pub fn build(root: &Path, install: bool) -> Result<PathBuf> {
             wasm_opt.display()
         );
     }
-    tools::run(
-        Command::new(&wasm_opt)
-            .args(WASM_OPT_ARGS)
-            .arg(pkg.join("playground_bg.wasm"))
-            .arg("-o")
-            .arg(site.join("playground_bg.wasm")),
-    )?;
+    for (dir, name) in [
+        (&pkg, "playground_bg.wasm"),
+        (&trainer_pkg, "trainer_bg.wasm"),
+    ] {
+        tools::run(
+            Command::new(&wasm_opt)
+                .args(WASM_OPT_ARGS)
+                .arg(dir.join(name))
+                .arg("-o")
+                .arg(site.join(name)),
+        )?;
+    }
     for (from, name) in [
         (pkg.join("playground.js"), "playground.js"),
         (pkg.join("playground.d.ts"), "playground.d.ts"),
+        (trainer_pkg.join("trainer.js"), "trainer.js"),
     ]
     .into_iter()
     .chain(STATIC_FILES.iter().map(|f| (root.join("web").join(f), *f)))
@@ -166,6 +169,36 @@ pub fn build(root: &Path, install: bool) -> Result<PathBuf> {
     print_weight(&site)?;
     policies::print_sizes(&manifest);
     Ok(site)
+}
+
+/// `wasm-pack build <krate>` into `out_dir` as `<out_name>.js` and `<out_name>_bg.wasm` (the
+/// workspace's `web` profile, the `wasm-bindgen` CLI on PATH, no wasm-opt: the caller runs it).
+fn wasm_pack(
+    root: &Path,
+    krate: &str,
+    out_name: &str,
+    out_dir: &Path,
+    env: &[(&str, &str)],
+) -> Result<()> {
+    let mut command = Command::new("wasm-pack");
+    for (k, v) in env {
+        command.env(k, v);
+    }
+    tools::run(
+        command
+            .args(["build", krate, "--target", "web"])
+            .args([
+                "--profile",
+                "web",
+                "--mode",
+                "no-install",
+                "--no-opt",
+                "--no-pack",
+            ])
+            .args(["--out-name", out_name, "--out-dir"])
+            .arg(out_dir)
+            .current_dir(root),
+    )
 }
 
 /// A hash of the site's page files and policy manifest (FNV-1a, 64 bits, hex): the service
@@ -207,6 +240,19 @@ fn print_weight(site: &Path) -> Result<()> {
         "total",
         gzip_total as f64 / 1e6
     );
+    let (mut raw_total, mut gzip_total) = (0, 0);
+    eprintln!("training worker (fetched when a run starts, not part of the page weight):");
+    for name in TRAINER_FILES {
+        let path = site.join(name);
+        let raw = std::fs::metadata(&path)
+            .with_context(|| format!("reading {}", path.display()))?
+            .len();
+        let gzip = gzip_size(&path)?;
+        eprintln!("  {name:<20} {raw:>9} B  {gzip:>8} B gzip");
+        raw_total += raw;
+        gzip_total += gzip;
+    }
+    eprintln!("  {:<20} {raw_total:>9} B  {gzip_total:>8} B gzip", "total");
     Ok(())
 }
 
@@ -316,9 +362,9 @@ fn content_type(path: &Path) -> &'static str {
 
 /// The e2e suite's files: IK mode and the page itself, Policy mode, then the faults the page
 /// survives (GPU loss, panics, bad files and URLs, drops, same origin, offline), E3, Compare
-/// (RRT-Connect beside the policy), the lab sheets' page steps, and a robot of one's own dropped
-/// onto the page.
-pub const E2E_FILES: [&str; 7] = [
+/// (RRT-Connect beside the policy), the lab sheets' page steps, a robot of one's own dropped
+/// onto the page, and training in the tab.
+pub const E2E_FILES: [&str; 8] = [
     "playground.test.mjs",
     "policy.test.mjs",
     "faults.test.mjs",
@@ -326,6 +372,7 @@ pub const E2E_FILES: [&str; 7] = [
     "compare.test.mjs",
     "labs.test.mjs",
     "urdf.test.mjs",
+    "train.test.mjs",
 ];
 
 /// The two e2e runs: the Chromium flags each uses live in `tests/e2e/browser.mjs`.
@@ -343,6 +390,8 @@ pub fn e2e(root: &Path, install: bool, update_screenshot: bool) -> Result<()> {
     }
     let expected = e2e.join("artifacts/expected.json");
     policies::expected_figures(root, &expected)?;
+    // `train.test.mjs` checks the policy a tab trained with `train eval`.
+    let train = tools::workspace_binaries(root)?.join("train");
     for backend in E2E_BACKENDS {
         let mut cmd = Command::new("node");
         cmd.args(["--test", "--test-concurrency=1"])
@@ -350,6 +399,7 @@ pub fn e2e(root: &Path, install: bool, update_screenshot: bool) -> Result<()> {
             .env("REACHLAB_E2E_BACKEND", backend)
             .env("REACHLAB_SITE_DIR", site_dir(root))
             .env("REACHLAB_E2E_EXPECTED", &expected)
+            .env("REACHLAB_TRAIN_BIN", &train)
             .current_dir(&e2e);
         if update_screenshot && backend == "webgl2" {
             cmd.env(

@@ -193,12 +193,6 @@ pub enum PlaygroundError {
         /// The most allowed.
         max: usize,
     },
-    /// A run trained in the tab could not be started, stepped, exported or restored.
-    #[error("training: {reason}")]
-    Training {
-        /// What went wrong.
-        reason: String,
-    },
 }
 
 /// "there are: td3, sac" or "there are none".

@@ -20,8 +20,6 @@
 //! - [`compare`]: the policy's plan beside RRT-Connect's path on the same scene, both measured
 //!   alike (joint and tool path length, clearance, planning time), either played;
 //! - [`stats`]: frame-time statistics for benchmarks;
-//! - [`training`]: training in the tab (a [`session::Session`] in a Web Worker): the policy's
-//!   download as a zip, named after the run;
 //! - [`share`]: the URL parameters (the scene a link restores; unknown ones noticed);
 //! - [`dropped`]: a policy's two files dropped onto the page, checked before they are read;
 //!   [`dropped::robot`]: a robot of one's own (a URDF with its meshes, a folder, a zip) gathered
@@ -63,7 +61,6 @@ pub mod readout;
 pub mod scene;
 pub mod share;
 pub mod stats;
-pub mod training;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 

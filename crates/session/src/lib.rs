@@ -104,7 +104,11 @@ impl SessionSpec {
     /// `td3`, `td3_her`, …: the algorithm as `policy.json` and `pretrained/` name it.
     pub fn algo_name(&self) -> String {
         let algo = self.algo.to_ascii_lowercase();
-        if self.her { format!("{algo}_her") } else { algo }
+        if self.her {
+            format!("{algo}_her")
+        } else {
+            algo
+        }
     }
 
     /// The native command that trains the same run (`train` reads the same preset, overrides
@@ -436,8 +440,8 @@ impl Session {
             return Err(blob("the first file is not session.json"));
         }
         let (_, meta) = files.remove(0);
-        let meta: Meta = serde_json::from_slice(&meta)
-            .map_err(|e| blob(format!("session.json: {e}")))?;
+        let meta: Meta =
+            serde_json::from_slice(&meta).map_err(|e| blob(format!("session.json: {e}")))?;
         if meta.format != SESSION_FORMAT {
             return Err(blob(format!(
                 "format `{}`, expected `{SESSION_FORMAT}`",

@@ -21,7 +21,8 @@ fn device() -> Device {
 /// with the same values).
 fn actions(session: &Session) -> Vec<u32> {
     let files = session.policy_files(serde_json::Value::Null, "").unwrap();
-    let (policy, mut env) = eval::load_policy(&files.json, &files.weights, &Device::flex()).unwrap();
+    let (policy, mut env) =
+        eval::load_policy(&files.json, &files.weights, &Device::flex()).unwrap();
     (0..64)
         .flat_map(|seed| {
             let (obs, _) = env.reset(Some(seed)).unwrap();
@@ -54,7 +55,11 @@ fn run_returns_at_episode_boundaries_and_draws_the_curve() {
         assert_eq!(c.episodes, (k as u64 + 1) * CURVE_EVERY);
         assert!((0.0..=1.0).contains(&c.success_rate), "{c:?}");
     }
-    assert!(s.curve().windows(2).all(|w| w[0].timesteps < w[1].timesteps));
+    assert!(
+        s.curve()
+            .windows(2)
+            .all(|w| w[0].timesteps < w[1].timesteps)
+    );
 }
 
 #[wasm_bindgen_test(unsupported = test)]
@@ -86,7 +91,8 @@ fn the_exported_files_load_and_evaluate_as_train_eval_would() {
 
     let evaluation = serde_json::json!({ "random_targets": e });
     let files = s.policy_files(evaluation, "abc123").unwrap();
-    let (policy, mut env) = eval::load_policy(&files.json, &files.weights, &Device::flex()).unwrap();
+    let (policy, mut env) =
+        eval::load_policy(&files.json, &files.weights, &Device::flex()).unwrap();
     let meta = policy.meta();
     assert_eq!(meta.algo, "td3");
     assert_eq!(meta.git_commit, "abc123");
@@ -186,3 +192,49 @@ fn blobs_that_are_not_sessions_are_refused() {
     let e = Session::from_bytes(&pack(&files), &device()).unwrap_err();
     assert!(e.to_string().contains("buffer.bin"), "{e}");
 }
+
+/// FNV-1a over `bits`.
+fn fingerprint(bits: &[u32]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bits {
+        for byte in b.to_le_bytes() {
+            h ^= u64::from(byte);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    h
+}
+
+/// The same run natively and as wasm (the tab's worker): the fingerprints of the actor's
+/// actions before learning (environment and generator only), after the first gradient step,
+/// and after 600 steps (500 updates).
+#[wasm_bindgen_test(unsupported = test)]
+fn the_fast_preset_fingerprints_natively_and_in_wasm() {
+    let mut s = Session::new(spec("total_timesteps = 600"), &device()).unwrap();
+    let mut prints = vec![fingerprint(&actions(&s))];
+    s.run(1).unwrap();
+    while s.progress().n_updates == 0 {
+        s.run(1).unwrap();
+    }
+    let first = s.progress();
+    prints.push(fingerprint(&actions(&s)));
+    s.run(600).unwrap();
+    prints.push(fingerprint(&actions(&s)));
+    let target = if cfg!(target_arch = "wasm32") {
+        "wasm32"
+    } else {
+        "native"
+    };
+    // Printed for the comparison across targets (docs/benchmarks.md, issue 14's note).
+    println!(
+        "{target}: fingerprints {:#018x} (untrained) {:#018x} (after {} steps, {} update) {:#018x} (600 steps)",
+        prints[0], prints[1], first.timesteps, first.n_updates, prints[2]
+    );
+    #[cfg(target_arch = "wasm32")]
+    wasm_bindgen_test::console_log!("{target}: {prints:#x?}");
+    assert_eq!(prints[0], UNTRAINED, "{prints:#x?}");
+}
+
+/// The untrained actor's fingerprint: the same on every target (no arithmetic rounds
+/// differently before the first update).
+const UNTRAINED: u64 = 0x156d_f110_cc81_fd4e;

@@ -4,7 +4,10 @@
 //!   256) on burn's flex CPU backend, next to the same machine's matmul throughput measured in the
 //!   same run (so the figure can be read against the hardware of the day);
 //! - whole-training throughput (environment steps per second, updates included);
-//! - the wall time until the 100-episode success rate first reaches 0.98 (UR3, E1, TD3).
+//! - the wall time until the 100-episode success rate first reaches 0.98 (UR3, E1, TD3);
+//! - `--fast`: the `fast` preset (training in the tab) on every robot in E1 and E2, through
+//!   the same `session` code the page's worker runs: steps per second, and the steps and wall
+//!   time until the greedy success rate on the paper's 100 seeded targets first reaches 0.98.
 
 use std::time::Instant;
 
@@ -151,6 +154,60 @@ pub fn run(quick: bool) -> Result<()> {
             "first 100-episode success rate ≥ 0.98 after {steps} steps, {secs:.1} s of wall time"
         ),
         None => println!("the success rate did not reach 0.98 within {budget} steps"),
+    }
+    Ok(())
+}
+
+/// The `fast` preset on every robot in E1 and E2 (TD3, seed 0): steps/s of training alone, the
+/// first evaluation (every 1,000 steps, greedy, seeds 1000–1099) at a success rate ≥ 0.98, and
+/// the last one.
+pub fn fast() -> Result<()> {
+    println!(
+        "## The `fast` preset (TD3, seed 0, 12,000 steps; greedy evaluation every 1,000 steps on seeds 1000-1099)\n"
+    );
+    println!(
+        "| robot | env | steps/s (training) | first at ≥ 0.98: steps, wall time | at 12,000: success, error mm |"
+    );
+    println!("|---|---|---|---|---|");
+    let device = Device::flex();
+    for env_id in [robots::EnvId::E1, robots::EnvId::E2] {
+        for robot in robots::BUILTIN {
+            let spec = session::SessionSpec {
+                env: env::EnvDescriptor::paper(robot, env_id),
+                algo: "td3".into(),
+                her: false,
+                preset: "fast".into(),
+                overrides: toml::Table::new(),
+                seed: 0,
+            };
+            let mut s = session::Session::new(spec, &device.clone().autodiff())?;
+            let (mut training, mut first, mut last) = (0.0f64, None, None);
+            while !s.finished() {
+                let t = Instant::now();
+                s.run(1000)?;
+                training += t.elapsed().as_secs_f64();
+                let e = s.evaluate(100, 1000, &device)?;
+                if first.is_none() && e.metrics.success_rate >= 0.98 {
+                    first = Some((e.timesteps, training));
+                }
+                last = Some(e);
+            }
+            let steps = s.progress().timesteps;
+            let first = first.map_or("not reached".to_owned(), |(t, secs)| {
+                format!("{t}, {secs:.1} s")
+            });
+            let last = last.map_or("-".to_owned(), |e| {
+                format!(
+                    "{:.2}, {:.2}",
+                    e.metrics.success_rate,
+                    1000.0 * e.metrics.mean_abs_position_error
+                )
+            });
+            println!(
+                "| {robot} | {env_id} | {:.0} | {first} | {last} |",
+                steps as f64 / training
+            );
+        }
     }
     Ok(())
 }

@@ -7,7 +7,7 @@
 //! cargo run -p train --release -- eval --log progress.csv --env e1 [--json]
 //! cargo run -p train --release -- export <run dir> [--out pretrained/<robot>/<env>/<algo>]
 //! cargo run -p train --release -- plot <run dir> [--out curve.svg]
-//! cargo run -p train --release -- bench [--quick]
+//! cargo run -p train --release -- bench [--quick | --fast]
 //! cargo run -p train --release -- sweep pretrained/zoo.toml [--jobs N | --index I | --slurm | --status]
 //! cargo run -p train --release -- tables [--out docs/paper-tables.md]
 //! ```
@@ -172,6 +172,9 @@ enum Command {
         /// A short run (3,000 steps) instead of training until the threshold.
         #[arg(long)]
         quick: bool,
+        /// The `fast` preset (training in the tab) on every robot in E1 and E2 instead.
+        #[arg(long, conflicts_with = "quick")]
+        fast: bool,
     },
     /// Train and export the runs of a manifest (pretrained/zoo.toml): locally N at a time, one
     /// entry (`--index`, for schedulers), or as a Slurm job array (`--slurm`).
@@ -583,7 +586,13 @@ fn main() -> Result<()> {
                 println!("wrote {} cases to {}", all.len(), path.display());
             }
         }
-        Some(Command::Bench { quick }) => train::bench::run(quick)?,
+        Some(Command::Bench { quick, fast }) => {
+            if fast {
+                train::bench::fast()?;
+            } else {
+                train::bench::run(quick)?;
+            }
+        }
         Some(Command::Derive {
             urdf,
             out,

@@ -28,7 +28,6 @@
 //! | `dropped.rs` | files dropped onto the page: a policy's, or a robot's (routed) |
 //! | `robot_drop.rs` | a robot of one's own dropped (URDF, meshes, folder, zip): derived and shown |
 //! | `recover.rs` | a lost GPU: a new device, or WebGL2, and the episode goes on |
-//! | `train_worker.rs` | [`TrainWorker`], what `web/train-worker.js` (a Web Worker) trains with |
 //!
 //! # Failures
 //! - a panic shows its message on the page (and in the console, with a stack trace) and a
@@ -67,14 +66,12 @@ mod policies;
 mod recover;
 mod robot_drop;
 mod state;
-mod train_worker;
 
 use render::wgpu;
 use wasm_bindgen::JsCast as _;
 use wasm_bindgen::prelude::{JsError, JsValue, wasm_bindgen};
 
 pub use api::WebHandle;
-pub use train_worker::TrainWorker;
 use dom::Dom;
 pub use dom::ids;
 use frame::Shared;

@@ -1,15 +1,21 @@
-//! The training worker's half of the module: `web/train-worker.js`, a module Web Worker,
-//! imports the same wasm as the page and drives a [`TrainWorker`] in slices (a few hundred
-//! steps each, then it reads its messages), so the page keeps drawing while a policy trains.
-//! No threads, no SharedArrayBuffer: the worker's own wasm instance, burn's flex backend,
-//! synchronous tensors.
+//! What `web/train-worker.js`, a module Web Worker, drives: a [`TrainWorker`] stepped in
+//! slices (a few hundred steps each, then the worker reads its messages), so the page keeps
+//! drawing while a policy trains. No threads, no SharedArrayBuffer: the worker's own wasm
+//! instance, burn's flex backend, synchronous tensors.
 
 use burn::tensor::Device;
 use js_sys::{Object, Reflect, Uint8Array};
 use wasm_bindgen::prelude::{JsError, JsValue, wasm_bindgen};
 
-use crate::training::{self, EVAL_EPISODES, EVAL_FIRST_SEED};
+use crate::zip as training;
+use crate::{EVAL_EPISODES, EVAL_FIRST_SEED};
 use session::{Session, SessionSpec};
+
+/// Shows a panic's message in the worker's console (the page sees the worker's error event).
+#[wasm_bindgen(start)]
+pub fn start() {
+    console_error_panic_hook::set_once();
+}
 
 /// A run trained in the worker.
 #[wasm_bindgen]
@@ -91,7 +97,12 @@ impl TrainWorker {
         let out = Object::new();
         let set = |k: &str, v: &JsValue| Reflect::set(&out, &k.into(), v).map(drop);
         set("json", &files.json.as_str().into())
-            .and_then(|()| set("weights", &Uint8Array::from(files.weights.as_slice()).into()))
+            .and_then(|()| {
+                set(
+                    "weights",
+                    &Uint8Array::from(files.weights.as_slice()).into(),
+                )
+            })
             .map_err(|_| js("could not build the policy's files"))?;
         Ok(out.into())
     }

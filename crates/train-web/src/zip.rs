@@ -1,12 +1,28 @@
-//! Training in the tab, the target-agnostic part: the page's worker (`web::train_worker`) steps
-//! a [`session::Session`]; what it downloads is a zip of the policy's two files, named after
-//! the run, which `train eval` and a drop onto the page both read.
+//! The download of a policy trained in the tab: a zip of its two files, named after the run,
+//! which `train eval` and a drop onto the page both read.
 
 use std::io::{Cursor, Write as _};
 
 use session::{PolicyFiles, SessionSpec};
+use thiserror::Error;
 
-use crate::PlaygroundError;
+/// Why the download could not be written.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum ZipError {
+    /// `policy.json` is not a policy description.
+    #[error("policy.json: {reason}")]
+    Meta {
+        /// What is wrong.
+        reason: String,
+    },
+    /// The archive could not be written.
+    #[error("zip: {reason}")]
+    Write {
+        /// What went wrong.
+        reason: String,
+    },
+}
 
 /// The commit the page was built from (`cargo xtask build-web` sets `REACHLAB_GIT_COMMIT`),
 /// recorded in the `policy.json` of a policy trained in the tab.
@@ -42,28 +58,27 @@ pub fn download_name(spec: &SessionSpec, timesteps: u64) -> String {
 /// zip at its top level, under the names `policy.json` gives.
 ///
 /// # Errors
-/// [`PlaygroundError::Training`] if the archive cannot be written.
-pub fn policy_zip(files: &PolicyFiles) -> Result<Vec<u8>, PlaygroundError> {
+/// [`ZipError`] for a `policy.json` that is not one, or an archive that cannot be written.
+pub fn policy_zip(files: &PolicyFiles) -> Result<Vec<u8>, ZipError> {
     let meta: policy::PolicyMeta =
-        serde_json::from_str(&files.json).map_err(|e| training(format!("policy.json: {e}")))?;
-    let mut zip = zip::ZipWriter::new(Cursor::new(Vec::new()));
-    let options = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Stored);
+        serde_json::from_str(&files.json).map_err(|e| ZipError::Meta {
+            reason: e.to_string(),
+        })?;
+    let write = |e: &dyn std::fmt::Display| ZipError::Write {
+        reason: e.to_string(),
+    };
+    let mut zip = ::zip::ZipWriter::new(Cursor::new(Vec::new()));
+    let options = ::zip::write::SimpleFileOptions::default()
+        .compression_method(::zip::CompressionMethod::Stored);
     for (name, bytes) in [
         ("policy.json", files.json.as_bytes()),
         (meta.weights.as_str(), files.weights.as_slice()),
     ] {
-        zip.start_file(name, options)
-            .map_err(|e| training(format!("zip: {e}")))?;
-        zip.write_all(bytes)
-            .map_err(|e| training(format!("zip: {e}")))?;
+        zip.start_file(name, options).map_err(|e| write(&e))?;
+        zip.write_all(bytes).map_err(|e| write(&e))?;
     }
-    let out = zip.finish().map_err(|e| training(format!("zip: {e}")))?;
+    let out = zip.finish().map_err(|e| write(&e))?;
     Ok(out.into_inner())
-}
-
-fn training(reason: String) -> PlaygroundError {
-    PlaygroundError::Training { reason }
 }
 
 #[cfg(test)]
@@ -95,7 +110,7 @@ mod tests {
             .policy_files(serde_json::json!({"trained_in": "test"}), GIT_COMMIT)
             .unwrap();
         let bytes = policy_zip(&files).unwrap();
-        let mut zip = zip::ZipArchive::new(Cursor::new(bytes)).unwrap();
+        let mut zip = ::zip::ZipArchive::new(Cursor::new(bytes)).unwrap();
         assert_eq!(zip.len(), 2);
         let mut json = String::new();
         zip.by_name("policy.json")
@@ -107,7 +122,10 @@ mod tests {
             .unwrap()
             .read_to_end(&mut weights)
             .unwrap();
-        assert_eq!((json.as_str(), &weights), (files.json.as_str(), &files.weights));
+        assert_eq!(
+            (json.as_str(), &weights),
+            (files.json.as_str(), &files.weights)
+        );
         let (policy, _) = eval::load_policy(&json, &weights, &Device::flex()).unwrap();
         assert_eq!(policy.meta().algo, "td3_her");
     }
