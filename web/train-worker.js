@@ -6,10 +6,10 @@
 // a checkpoint every few seconds and at every pause, the finished policy at the end, so closing
 // the tab loses nothing that was saved and Resume continues after a reload.
 //
-// Messages in:  { type: 'start', spec, saveEveryMs? }, { type: 'pause' }, { type: 'resume' }, { type: 'stop' },
+// Messages in:  { type: 'start', spec, saveEveryMs?, evaluateEvery? }, { type: 'pause' }, { type: 'resume' }, { type: 'stop' },
 //               { type: 'saved' } (what IndexedDB holds), { type: 'forget' }, { type: 'download' }
 // Messages out: { type: 'ready' }, { type: 'progress', state, progress, points, stepsPerSecond },
-//               { type: 'policy', json, weights }, { type: 'saved', run }, { type: 'evaluation', evaluation },
+//               { type: 'policy', json, weights }, { type: 'saved', run }, { type: 'evaluation', evaluation, trainingMs },
 //               { type: 'download', name, bytes }, { type: 'error', message, state }
 import init, { TrainWorker, policyZipOf, downloadNameOf } from './trainer.js';
 
@@ -34,6 +34,9 @@ let steps = 64;
 let lastPolicy = 0;
 let lastSave = 0;
 let rate = { steps: 0, ms: 0 };
+/** Evaluate greedily every this many steps (0: only at the end), for `cargo xtask bench-web`. */
+let evaluateEvery = 0;
+let nextEvaluation = 0;
 
 const ready = init();
 
@@ -170,6 +173,12 @@ async function loop() {
     // Aim each slice at SLICE_MS.
     if (ms > 0) steps = Math.max(8, Math.min(4096, Math.round((steps * SLICE_MS) / ms)));
     const progress = JSON.parse(trainer.progress());
+    if (evaluateEvery > 0 && progress.timesteps >= nextEvaluation && !progress.finished) {
+      // Not counted as training time: `trainingMs` is the time in `run` alone.
+      const evaluation = JSON.parse(trainer.evaluate());
+      post({ type: 'evaluation', evaluation, trainingMs: rate.ms });
+      nextEvaluation = progress.timesteps + evaluateEvery;
+    }
     if (progress.finished) {
       state = 'finished';
       await finish();
@@ -201,7 +210,7 @@ async function finish() {
   let evaluation = null;
   try {
     evaluation = JSON.parse(trainer.evaluate());
-    post({ type: 'evaluation', evaluation });
+    post({ type: 'evaluation', evaluation, trainingMs: rate.ms });
   } catch (error) {
     fail(error, 'The evaluation failed');
   }
@@ -288,6 +297,8 @@ self.onmessage = async (event) => {
     switch (message.type) {
       case 'start':
         if (Number.isFinite(message.saveEveryMs) && message.saveEveryMs > 0) saveEveryMs = message.saveEveryMs;
+        evaluateEvery = Number.isInteger(message.evaluateEvery) && message.evaluateEvery > 0 ? message.evaluateEvery : 0;
+        nextEvaluation = evaluateEvery;
         start(message.spec);
         break;
       case 'pause':

@@ -2,7 +2,7 @@
 // training worker (web/train-worker.js) that trains while the page keeps drawing. Published as
 // `window.reachlab.train` (see the README):
 //
-//   reachlab.train.start({ algo, her, preset, seed, overrides, saveEveryMs })  -> the run's spec
+//   reachlab.train.start({ algo, her, preset, seed, overrides, saveEveryMs, evaluateEvery })  -> the run's spec
 //   reachlab.train.pause(), resume(), stop(), download(), forget()
 //   await reachlab.train.saved()  -> the summary of the run this browser keeps, or null
 //   reachlab.train.status()  -> { state, progress, points, stepsPerSecond, evaluation, saved, error, message }
@@ -66,6 +66,7 @@ export function setupTraining(reachlab) {
     points: [],
     stepsPerSecond: null,
     evaluation: null,
+    evaluations: [],
     saved: null,
     error: null,
     message: null,
@@ -127,6 +128,7 @@ export function setupTraining(reachlab) {
         break;
       case 'evaluation':
         status.evaluation = message.evaluation;
+        status.evaluations.push({ ...message.evaluation, trainingMs: message.trainingMs });
         break;
       case 'saved':
         status.saved = message.run;
@@ -298,11 +300,12 @@ export function setupTraining(reachlab) {
       points: [],
       stepsPerSecond: null,
       evaluation: null,
+      evaluations: [],
       policies: 0,
       startedAt: performance.now(),
       elapsedMs: 0,
     });
-    worker.postMessage({ type: 'start', spec, saveEveryMs: options?.saveEveryMs });
+    worker.postMessage({ type: 'start', spec, saveEveryMs: options?.saveEveryMs, evaluateEvery: options?.evaluateEvery });
     fetchShipped(spec);
     changed();
     return spec;

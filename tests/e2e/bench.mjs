@@ -99,6 +99,37 @@ async function measurePlaying(page, ms) {
   return { stats, demo };
 }
 
+/**
+ * Training in the tab: the fast preset (UR3, E1, TD3, seed 0, greedy evaluation every 1,000
+ * steps) while the page redraws every frame; the main thread's frame intervals from
+ * requestAnimationFrame meanwhile.
+ */
+async function measureTraining(browser) {
+  const { page, context } = await openPage(browser, server.url, '?robot=ur3&env=e1');
+  await page.evaluate(() => window.reachlab.train.forget());
+  await page.evaluate(() => {
+    window.reachlab.setContinuous(true);
+    window.__frames = [];
+    let last = performance.now();
+    const tick = (t) => {
+      window.__frames.push(t - last);
+      last = t;
+      if (!window.__stopFrames) requestAnimationFrame(tick);
+    };
+    requestAnimationFrame(tick);
+  });
+  await page.evaluate(() => window.reachlab.train.start({ algo: 'td3', preset: 'fast', seed: 0, evaluateEvery: 1000 }));
+  const done = await page.evaluate(() => window.reachlab.train.until((s) => s.state === 'finished', 600_000));
+  const intervals = await page.evaluate(() => {
+    window.__stopFrames = true;
+    return window.__frames.slice(5);
+  });
+  await page.evaluate(() => window.reachlab.setContinuous(false));
+  await context.close();
+  const first = done.evaluations.find((e) => e.metrics.success_rate >= 0.98);
+  return { done, intervals, first };
+}
+
 const server = await serveSite();
 const rows = [];
 for (const backend of ['webgl2', 'webgpu']) {
@@ -131,7 +162,8 @@ for (const backend of ['webgl2', 'webgpu']) {
     frames.push({ canvas, idle, dragging });
     await context.close();
   }
-  rows.push({ backend: s.backend, firsts, loads, motions, policy, playing, frames });
+  const training = await measureTraining(browser);
+  rows.push({ backend: s.backend, firsts, loads, motions, policy, playing, frames, training });
   await browser.close();
 }
 await server.close();
@@ -162,4 +194,35 @@ for (const r of rows) {
       );
     }
   }
+}
+
+// Training in the tab beside the same run natively (REACHLAB_TRAIN_BIN: `train bench --fast
+// --only ur3/e1 --json`, run here so that both figures come from one run of the benchmark).
+let native = null;
+if (process.env.REACHLAB_TRAIN_BIN) {
+  const { execFileSync } = await import('node:child_process');
+  const out = execFileSync(process.env.REACHLAB_TRAIN_BIN, ['bench', '--fast', '--only', 'ur3/e1', '--json'], { encoding: 'utf8' });
+  native = JSON.parse(out.trim().split('\n').pop());
+}
+console.log('\ntraining in the tab (fast preset, UR3 E1, TD3, seed 0, 12,000 steps; greedy evaluation every 1,000 steps, not timed):');
+if (native) {
+  console.log(
+    `  natively (one thread, simd): ${f1(native.steps_per_s)} steps/s; first at >= 0.98: ${native.first_steps ?? '-'} steps, ${native.first_s != null ? f1(native.first_s) + ' s' : '-'}; ` +
+      `at 12,000: ${native.success_rate}, ${f1(1000 * native.mean_abs_position_error)} mm`,
+  );
+}
+for (const r of rows) {
+  const t = r.training;
+  const last = t.done.evaluations.at(-1);
+  const trainingS = last.trainingMs / 1000;
+  const sps = t.done.progress.timesteps / trainingS;
+  console.log(
+    `  ${r.backend} tab: ${f1(sps)} steps/s (training alone)${native ? `, ${(sps / native.steps_per_s).toFixed(2)} of native` : ''}; ` +
+      `first at >= 0.98: ${t.first ? `${t.first.timesteps} steps, ${f1(t.first.trainingMs / 1000)} s` : 'not reached'}; ` +
+      `at 12,000: ${last.metrics.success_rate}, ${f1(1000 * last.metrics.mean_abs_position_error)} mm; wall time ${f1(t.done.elapsedMs / 1000)} s with the evaluations`,
+  );
+  console.log(
+    `  ${r.backend} main thread while training (continuous redraw, ${t.intervals.length} frames): frame interval median ${f1(quantile(t.intervals, 0.5))} ms, ` +
+      `p99 ${f1(quantile(t.intervals, 0.99))} ms, max ${f1(Math.max(...t.intervals))} ms (target p99 <= 33 ms)`,
+  );
 }

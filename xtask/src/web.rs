@@ -419,10 +419,19 @@ pub fn bench(root: &Path, install: bool) -> Result<()> {
     if install {
         tools::npm(&e2e)?;
     }
+    // The native run of the tab's training benchmark, in the same run (a release build: the
+    // figure is a speed).
+    tools::run(
+        Command::new("cargo")
+            .args(["build", "-q", "--release", "-p", "train"])
+            .current_dir(root),
+    )?;
+    let train = target_dir(root).join("release/train");
     tools::run(
         Command::new("node")
             .arg("bench.mjs")
             .env("REACHLAB_SITE_DIR", site)
+            .env("REACHLAB_TRAIN_BIN", train)
             .current_dir(e2e),
     )
 }

@@ -87,7 +87,7 @@ fn the_exported_files_load_and_evaluate_as_train_eval_would() {
     let e = s.evaluate(5, 1000, &Device::flex()).unwrap();
     assert_eq!(e.metrics.episodes, 5);
     assert_eq!(e.timesteps, 300);
-    assert_eq!(s.evaluations(), &[e.clone()]);
+    assert_eq!(s.evaluations(), std::slice::from_ref(&e));
 
     let evaluation = serde_json::json!({ "random_targets": e });
     let files = s.policy_files(evaluation, "abc123").unwrap();
@@ -206,35 +206,40 @@ fn fingerprint(bits: &[u32]) -> u64 {
 }
 
 /// The same run natively and as wasm (the tab's worker): the fingerprints of the actor's
-/// actions before learning (environment and generator only), after the first gradient step,
-/// and after 600 steps (500 updates).
+/// actions (64 seeded observations) untrained, after the first gradient steps, and after 600
+/// steps. Each target is deterministic, and has its own golden values: the two differ from the
+/// untrained actor's first forward pass on (its weights come from the same seeded generator on
+/// the host, but flex's matmul kernels round differently: SIMD with FMA natively, scalar in
+/// wasm), so the tab's run and the native run of the same spec agree in their evaluation
+/// figures, not in their bits (docs/benchmarks.md, "Training in the tab").
 #[wasm_bindgen_test(unsupported = test)]
-fn the_fast_preset_fingerprints_natively_and_in_wasm() {
+fn the_fast_preset_is_deterministic_on_each_target() {
     let mut s = Session::new(spec("total_timesteps = 600"), &device()).unwrap();
     let mut prints = vec![fingerprint(&actions(&s))];
     s.run(1).unwrap();
     while s.progress().n_updates == 0 {
         s.run(1).unwrap();
     }
-    let first = s.progress();
     prints.push(fingerprint(&actions(&s)));
     s.run(600).unwrap();
     prints.push(fingerprint(&actions(&s)));
-    let target = if cfg!(target_arch = "wasm32") {
-        "wasm32"
+    let golden = if cfg!(target_arch = "wasm32") {
+        GOLDEN_WASM
     } else {
-        "native"
+        GOLDEN_NATIVE
     };
-    // Printed for the comparison across targets (docs/benchmarks.md, issue 14's note).
-    println!(
-        "{target}: fingerprints {:#018x} (untrained) {:#018x} (after {} steps, {} update) {:#018x} (600 steps)",
-        prints[0], prints[1], first.timesteps, first.n_updates, prints[2]
-    );
-    #[cfg(target_arch = "wasm32")]
-    wasm_bindgen_test::console_log!("{target}: {prints:#x?}");
-    assert_eq!(prints[0], UNTRAINED, "{prints:#x?}");
+    assert_eq!(prints, golden, "{prints:#x?}");
 }
 
-/// The untrained actor's fingerprint: the same on every target (no arithmetic rounds
-/// differently before the first update).
-const UNTRAINED: u64 = 0x156d_f110_cc81_fd4e;
+/// The fingerprints natively (flex with `simd` and `x86-v4`).
+const GOLDEN_NATIVE: [u64; 3] = [
+    0x156d_f110_cc81_fd4e,
+    0x21f5_65c2_cabc_36d1,
+    0xfbdd_3750_0ad7_fb6b,
+];
+/// The fingerprints as wasm (flex's scalar kernels).
+const GOLDEN_WASM: [u64; 3] = [
+    0x4d42_ecc6_cb2a_6a12,
+    0x32d8_e444_1a74_dece,
+    0x2eff_554d_fb4a_b9ce,
+];

@@ -161,17 +161,29 @@ pub fn run(quick: bool) -> Result<()> {
 /// The `fast` preset on every robot in E1 and E2 (TD3, seed 0): steps/s of training alone, the
 /// first evaluation (every 1,000 steps, greedy, seeds 1000–1099) at a success rate ≥ 0.98, and
 /// the last one.
-pub fn fast() -> Result<()> {
-    println!(
-        "## The `fast` preset (TD3, seed 0, 12,000 steps; greedy evaluation every 1,000 steps on seeds 1000-1099)\n"
-    );
-    println!(
-        "| robot | env | steps/s (training) | first at ≥ 0.98: steps, wall time | at 12,000: success, error mm |"
-    );
-    println!("|---|---|---|---|---|");
+///
+/// `only` (`ur3/e1`) picks one robot and environment; `json` prints a JSON line per run.
+///
+/// # Errors
+/// An unknown `only`, or a run that fails.
+pub fn fast(only: Option<&str>, json: bool) -> Result<()> {
+    if !json {
+        println!(
+            "## The `fast` preset (TD3, seed 0, 12,000 steps; greedy evaluation every 1,000 steps on seeds 1000-1099)\n"
+        );
+        println!(
+            "| robot | env | steps/s (training) | first at ≥ 0.98: steps, wall time | at 12,000: success, error mm |"
+        );
+        println!("|---|---|---|---|---|");
+    }
     let device = Device::flex();
+    let mut ran = 0;
     for env_id in [robots::EnvId::E1, robots::EnvId::E2] {
         for robot in robots::BUILTIN {
+            if only.is_some_and(|o| o != format!("{robot}/{env_id}")) {
+                continue;
+            }
+            ran += 1;
             let spec = session::SessionSpec {
                 env: env::EnvDescriptor::paper(robot, env_id),
                 algo: "td3".into(),
@@ -193,6 +205,16 @@ pub fn fast() -> Result<()> {
                 last = Some(e);
             }
             let steps = s.progress().timesteps;
+            if json {
+                let line = serde_json::json!({
+                    "robot": robot, "env": env_id.as_str(), "steps_per_s": steps as f64 / training,
+                    "first_steps": first.map(|f| f.0), "first_s": first.map(|f| f.1),
+                    "success_rate": last.as_ref().map(|e| e.metrics.success_rate),
+                    "mean_abs_position_error": last.as_ref().map(|e| e.metrics.mean_abs_position_error),
+                });
+                println!("{line}");
+                continue;
+            }
             let first = first.map_or("not reached".to_owned(), |(t, secs)| {
                 format!("{t}, {secs:.1} s")
             });
@@ -208,6 +230,12 @@ pub fn fast() -> Result<()> {
                 steps as f64 / training
             );
         }
+    }
+    if ran == 0 {
+        anyhow::bail!(
+            "--only {}: not a built-in robot and environment (e.g. ur3/e1)",
+            only.unwrap_or_default()
+        );
     }
     Ok(())
 }

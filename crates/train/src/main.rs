@@ -175,6 +175,12 @@ enum Command {
         /// The `fast` preset (training in the tab) on every robot in E1 and E2 instead.
         #[arg(long, conflicts_with = "quick")]
         fast: bool,
+        /// With --fast: one robot and environment only (`ur3/e1`).
+        #[arg(long, requires = "fast")]
+        only: Option<String>,
+        /// With --fast: a JSON line per run instead of the table.
+        #[arg(long, requires = "fast")]
+        json: bool,
     },
     /// Train and export the runs of a manifest (pretrained/zoo.toml): locally N at a time, one
     /// entry (`--index`, for schedulers), or as a Slurm job array (`--slurm`).
@@ -586,9 +592,14 @@ fn main() -> Result<()> {
                 println!("wrote {} cases to {}", all.len(), path.display());
             }
         }
-        Some(Command::Bench { quick, fast }) => {
+        Some(Command::Bench {
+            quick,
+            fast,
+            only,
+            json,
+        }) => {
             if fast {
-                train::bench::fast()?;
+                train::bench::fast(only.as_deref(), json)?;
             } else {
                 train::bench::run(quick)?;
             }
