@@ -6,7 +6,7 @@
 // a checkpoint every few seconds and at every pause, the finished policy at the end, so closing
 // the tab loses nothing that was saved and Resume continues after a reload.
 //
-// Messages in:  { type: 'start', spec, saveEveryMs?, evaluateEvery? }, { type: 'pause' }, { type: 'resume' }, { type: 'stop' },
+// Messages in:  { type: 'start', spec, robot?: { urdf, toml }, saveEveryMs?, evaluateEvery? }, { type: 'pause' }, { type: 'resume' }, { type: 'stop' },
 //               { type: 'saved' } (what IndexedDB holds), { type: 'forget' }, { type: 'download' }
 // Messages out: { type: 'ready' }, { type: 'progress', state, progress, points, stepsPerSecond },
 //               { type: 'policy', json, weights }, { type: 'saved', run }, { type: 'evaluation', evaluation, trainingMs },
@@ -25,6 +25,8 @@ const POLICY_EVERY_MS = 3000;
 let saveEveryMs = 10000;
 
 let trainer = null;
+/** The dropped robot's texts `{ urdf, toml }` of the run, or null (a built-in robot). */
+let robot = null;
 /** A finished run restored from IndexedDB (its policy and curve; no trainer). */
 let restored = null;
 /** 'idle' | 'running' | 'paused' | 'finished' | 'stopped' | 'failed' */
@@ -115,6 +117,7 @@ async function checkpoint() {
   const record = {
     kind: progress.finished ? 'finished' : 'checkpoint',
     spec: JSON.parse(trainer.spec()),
+    robot,
     progress,
     savedAt: Date.now(),
   };
@@ -227,14 +230,15 @@ async function finish() {
   }
 }
 
-function start(spec) {
+function start(spec, dropped) {
   trainer?.free();
   trainer = null;
   restored = null;
+  robot = dropped ?? null;
   pointsSent = 0;
   rate = { steps: 0, ms: 0 };
   try {
-    trainer = new TrainWorker(JSON.stringify(spec));
+    trainer = new TrainWorker(JSON.stringify(spec), robot?.urdf, robot?.toml);
   } catch (error) {
     state = 'idle';
     post({ type: 'error', message: `The run cannot start: ${error?.message ?? error}`, state });
@@ -271,7 +275,8 @@ async function resume() {
     return;
   }
   try {
-    trainer = TrainWorker.fromBytes(record.blob);
+    robot = record.robot ?? null;
+    trainer = TrainWorker.fromBytes(record.blob, robot?.urdf, robot?.toml);
   } catch (error) {
     post({ type: 'error', message: `The saved run cannot be resumed: ${error?.message ?? error}`, state });
     return;
@@ -299,7 +304,7 @@ self.onmessage = async (event) => {
         if (Number.isFinite(message.saveEveryMs) && message.saveEveryMs > 0) saveEveryMs = message.saveEveryMs;
         evaluateEvery = Number.isInteger(message.evaluateEvery) && message.evaluateEvery > 0 ? message.evaluateEvery : 0;
         nextEvaluation = evaluateEvery;
-        start(message.spec);
+        start(message.spec, message.robot);
         break;
       case 'pause':
         if (state !== 'running') break;
@@ -341,7 +346,12 @@ self.onmessage = async (event) => {
           const bytes = trainer.policyZip();
           post({ type: 'download', name: trainer.downloadName(), bytes }, [bytes.buffer]);
         } else if (restored) {
-          const bytes = policyZipOf(restored.policy.json, restored.policy.weights);
+          const bytes = policyZipOf(
+            restored.policy.json,
+            restored.policy.weights,
+            restored.robot?.urdf,
+            restored.robot?.toml,
+          );
           const name = downloadNameOf(JSON.stringify(restored.spec), restored.progress.timesteps);
           post({ type: 'download', name, bytes }, [bytes.buffer]);
         } else {

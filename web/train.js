@@ -8,7 +8,8 @@
 //   reachlab.train.status()  -> { state, progress, points, stepsPerSecond, evaluation, saved, error, message }
 //   await reachlab.train.until((status) => boolean, timeoutMs)
 //
-// The run trains for the robot and environment shown when it starts. Every few seconds the
+// The run trains for the robot and environment shown when it starts (a robot dropped onto the
+// page too: the worker rebuilds it from its URDF and reach.toml). Every few seconds the
 // worker sends the current actor, which the page plans with (as the policy "trained in this
 // tab"), as long as the robot and environment shown are the run's.
 
@@ -267,9 +268,6 @@ export function setupTraining(reachlab) {
 
   function specFromForm(options = {}) {
     const shown = reachlab.state();
-    if (shown.droppedRobot) {
-      throw new Error('a robot dropped onto the page cannot be trained in the tab yet: train it natively (train --urdf)');
-    }
     const seed = Number(options.seed ?? ui.seed.value ?? 0);
     if (!Number.isInteger(seed) || seed < 0) throw new Error(`the seed must be a whole number ≥ 0, not ${options.seed ?? ui.seed.value}`);
     return {
@@ -292,6 +290,8 @@ export function setupTraining(reachlab) {
       ui.preset.value = spec.preset;
       ui.seed.value = String(spec.seed);
     }
+    // A robot dropped onto the page trains from its URDF and reach.toml (the worker rebuilds it).
+    const robot = reachlab.droppedRobotTexts();
     await ensureWorker();
     Object.assign(status, {
       state: 'running',
@@ -305,8 +305,15 @@ export function setupTraining(reachlab) {
       startedAt: performance.now(),
       elapsedMs: 0,
     });
-    worker.postMessage({ type: 'start', spec, saveEveryMs: options?.saveEveryMs, evaluateEvery: options?.evaluateEvery });
-    fetchShipped(spec);
+    worker.postMessage({
+      type: 'start',
+      spec,
+      robot: robot ? { urdf: robot.urdf, toml: robot.toml } : null,
+      saveEveryMs: options?.saveEveryMs,
+      evaluateEvery: options?.evaluateEvery,
+    });
+    if (!robot) fetchShipped(spec);
+    else shipped = null;
     changed();
     return spec;
   }

@@ -63,6 +63,11 @@ test('the fast preset trains the UR3 in the tab, plans live, and its download pa
       `${(1000 * done.evaluation.metrics.mean_abs_position_error).toFixed(2)} mm`,
   );
   await page.screenshot({ path: path.join(artifactsDir, `train-${backend}.png`) });
+  // The panel with its live curve (the README's picture: REACHLAB_UPDATE_TRAIN_SCREENSHOT=<path>).
+  const shot = process.env.REACHLAB_UPDATE_TRAIN_SCREENSHOT;
+  await page.locator('#train-panel').screenshot({
+    path: shot && backend === 'webgl2' ? shot : path.join(artifactsDir, `train-panel-${backend}.png`),
+  });
 
   // Download: the same files as pretrained/, in a zip that `train eval` reads.
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('#train-download')]);
@@ -82,6 +87,15 @@ test('the fast preset trains the UR3 in the tab, plans live, and its download pa
   } else {
     console.log('REACHLAB_TRAIN_BIN is not set: the download was not checked with `train eval`');
   }
+  // Dropped back onto the page (after another policy was chosen), the zip plays as its two files.
+  await page.evaluate(() => window.reachlab.setPolicy('td3'));
+  const dropped = await page.evaluate(async (bytes) => {
+    const file = new File([new Uint8Array(bytes)], 'reachlab-ur3-e1-td3-fast-seed0-12000.zip');
+    await window.reachlab.dropFiles([{ path: file.name, file }]);
+    return window.reachlab.state();
+  }, [...fs.readFileSync(zip)]);
+  assert.equal(dropped.policy, 'dropped: reachlab-ur3-e1-td3-fast-seed0-12000.zip + ');
+  assert.equal(dropped.policyStatus, 'ready');
   assert.deepEqual(errors, []);
   await context.close();
 });
@@ -171,5 +185,32 @@ test('runs that cannot train, a non-finite loss and a full storage stop with a m
   // The page still draws and plans.
   const s = await page.evaluate(() => window.reachlab.state());
   assert.ok(s.frames > 0);
+  await context.close();
+});
+
+test('a robot dropped onto the page trains in the tab, and its download carries the robot', { timeout: 300_000 }, async () => {
+  const { page, context } = await openPage(browser, server.url, '?robot=ur3&env=e1');
+  await page.evaluate(() => window.reachlab.train.forget());
+  const urdf = fs.readFileSync(path.join(path.dirname(new URL(import.meta.url).pathname), '../robots/panda/panda.urdf'));
+  const loaded = await page.evaluate(async (bytes) => {
+    const r = await window.reachlab.loadRobotFiles([{ name: 'panda/panda.urdf', bytes: new Uint8Array(bytes) }], { tip: 'panda_hand_tcp' });
+    return r.status;
+  }, [...urdf]);
+  assert.equal(loaded, 'loaded');
+  const robot = (await page.evaluate(() => window.reachlab.state())).robot;
+  assert.equal((await page.evaluate(() => window.reachlab.droppedRobotTexts())).robot, robot);
+  await page.evaluate(() => window.reachlab.train.start({ preset: 'fast', seed: 0, overrides: { total_timesteps: 600 } }));
+  const done = await page.evaluate(() => window.reachlab.train.until((s) => s.state === 'finished' || s.error, 240_000));
+  assert.equal(done.error, null);
+  assert.equal(done.spec.env.robot, robot);
+  assert.equal(done.progress.timesteps, 600);
+  assert.equal((await page.evaluate(() => window.reachlab.state())).policy, 'trained in this tab');
+  const [download] = await Promise.all([page.waitForEvent('download'), page.evaluate(() => window.reachlab.train.download())]);
+  const zip = path.join(artifactsDir, `trained-panda-${backend}.zip`);
+  await download.saveAs(zip);
+  if (trainBin) {
+    const out = JSON.parse(execFileSync(trainBin, ['eval', zip, '--episodes', '5', '--seed', '1000', '--json'], { encoding: 'utf8' }));
+    assert.equal(out.episodes, 5, JSON.stringify(out));
+  }
   await context.close();
 });

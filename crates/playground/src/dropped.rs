@@ -58,6 +58,65 @@ pub enum DropError {
         /// The names dropped.
         names: String,
     },
+    /// A zip with a `policy.json` that cannot be read as a policy's zip.
+    #[error("`{name}`: {reason}")]
+    PolicyZip {
+        /// The zip.
+        name: String,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// A policy's zip (what the Train panel downloads): `policy.json` and the weights it names at
+/// the zip's top level. `Ok(None)` for a zip that is not one (no `policy.json` at its top, or a
+/// URDF in it: a robot's files, which go to [`robot`]).
+///
+/// # Errors
+/// [`DropError::PolicyZip`] for a zip that cannot be read, a `policy.json` that is not one, a
+/// missing weights file; [`DropError::TooLarge`] for a file over [`MAX_POLICY_FILE_BYTES`].
+pub fn policy_zip(name: &str, bytes: &[u8]) -> Result<Option<(String, Vec<u8>)>, DropError> {
+    use std::io::Read as _;
+    let bad = |reason: String| DropError::PolicyZip {
+        name: name.to_owned(),
+        reason,
+    };
+    let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bytes))
+        .map_err(|e| bad(format!("not a zip archive ({e})")))?;
+    let names: Vec<String> = zip
+        .file_names()
+        .filter_map(|n| n.ok().map(std::borrow::Cow::into_owned))
+        .collect();
+    if !names.iter().any(|n| n == "policy.json")
+        || names
+            .iter()
+            .any(|n| n.to_ascii_lowercase().ends_with(".urdf"))
+    {
+        return Ok(None);
+    }
+    let mut read = |entry: &str| -> Result<Vec<u8>, DropError> {
+        let file = zip
+            .by_name(entry)
+            .map_err(|e| bad(format!("no `{entry}` in it ({e})")))?;
+        if file.size() > MAX_POLICY_FILE_BYTES {
+            return Err(DropError::TooLarge {
+                name: entry.to_owned(),
+                bytes: file.size(),
+                max: MAX_POLICY_FILE_BYTES,
+            });
+        }
+        let mut out = Vec::new();
+        file.take(MAX_POLICY_FILE_BYTES + 1)
+            .read_to_end(&mut out)
+            .map_err(|e| bad(format!("`{entry}` could not be read ({e})")))?;
+        Ok(out)
+    };
+    let json = String::from_utf8(read("policy.json")?)
+        .map_err(|_| bad("`policy.json` is not UTF-8".into()))?;
+    let meta: policy::PolicyMeta =
+        serde_json::from_str(&json).map_err(|e| bad(format!("policy.json: {e}")))?;
+    let weights = read(&meta.weights)?;
+    Ok(Some((json, weights)))
 }
 
 /// The indices of the `policy.json` and of the weights among `files`.
@@ -114,6 +173,42 @@ mod tests {
             name: name.to_owned(),
             bytes,
         }
+    }
+
+    fn zip_of(entries: &[(&str, &[u8])]) -> Vec<u8> {
+        use std::io::Write as _;
+        let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+        for (name, bytes) in entries {
+            zip.start_file(*name, zip::write::SimpleFileOptions::default())
+                .unwrap();
+            zip.write_all(bytes).unwrap();
+        }
+        zip.finish().unwrap().into_inner()
+    }
+
+    #[test]
+    fn a_policy_zip_gives_its_two_files_and_a_robot_zip_is_left_to_the_robot_drop() {
+        let json = include_str!("../../../pretrained/ur3/e1/td3/policy.json");
+        let weights: &[u8] = include_bytes!("../../../pretrained/ur3/e1/td3/actor.bpk");
+        let zip = zip_of(&[("policy.json", json.as_bytes()), ("actor.bpk", weights)]);
+        let (j, w) = policy_zip("p.zip", &zip).unwrap().unwrap();
+        assert_eq!((j.as_str(), w.as_slice()), (json, weights));
+        // A robot's zip (a URDF in it) or a zip without a policy.json at its top: not a policy's.
+        let robot = zip_of(&[
+            ("policy.json", json.as_bytes()),
+            ("arm/arm.urdf", b"<robot/>"),
+        ]);
+        assert_eq!(policy_zip("r.zip", &robot), Ok(None));
+        assert_eq!(
+            policy_zip("o.zip", &zip_of(&[("a/policy.json", b"{}")])),
+            Ok(None)
+        );
+        // A policy's zip that is broken says what is missing.
+        let e = policy_zip("p.zip", &zip_of(&[("policy.json", json.as_bytes())])).unwrap_err();
+        assert!(e.to_string().contains("no `actor.bpk`"), "{e}");
+        let e = policy_zip("p.zip", &zip_of(&[("policy.json", b"{")])).unwrap_err();
+        assert!(e.to_string().starts_with("`p.zip`: policy.json:"), "{e}");
+        assert!(policy_zip("x.zip", b"not a zip").is_err());
     }
 
     #[test]

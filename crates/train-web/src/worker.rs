@@ -21,6 +21,28 @@ pub fn start() {
 #[wasm_bindgen]
 pub struct TrainWorker {
     session: Session,
+    /// A robot dropped onto the page: its URDF and reach-spec texts (`None`: built in).
+    robot: Option<(String, String)>,
+}
+
+/// The package of a robot dropped onto the page, from its texts.
+fn package(robot: &Option<(String, String)>) -> Result<Option<robots::RobotPackage>, JsError> {
+    robot
+        .as_ref()
+        .map(|(urdf, toml)| {
+            robots::RobotPackage::from_strs(urdf, toml)
+                .map_err(|e| js(format!("the dropped robot: {e}")))
+        })
+        .transpose()
+}
+
+/// Both texts, or neither.
+fn texts(urdf: Option<String>, toml: Option<String>) -> Result<Option<(String, String)>, JsError> {
+    match (urdf, toml) {
+        (Some(u), Some(t)) => Ok(Some((u, t))),
+        (None, None) => Ok(None),
+        _ => Err(js("a dropped robot needs both its URDF and its reach.toml")),
+    }
 }
 
 fn js(e: impl std::fmt::Display) -> JsError {
@@ -34,21 +56,35 @@ fn json(value: &impl serde::Serialize) -> Result<String, JsError> {
 #[wasm_bindgen]
 impl TrainWorker {
     /// A new run from its spec's JSON (`session::SessionSpec`: `{ env: { robot, env },
-    /// algo, her, preset, overrides, seed }`). Throws for an unknown robot, algorithm or
-    /// preset, and for overrides that cannot train (naming the key).
+    /// algo, her, preset, overrides, seed }`), for a robot dropped onto the page when `urdf`
+    /// and `toml` give its texts. Throws for an unknown robot, algorithm or preset, and for
+    /// overrides that cannot train (naming the key).
     #[wasm_bindgen(constructor)]
-    pub fn new(spec: &str) -> Result<TrainWorker, JsError> {
+    pub fn new(
+        spec: &str,
+        urdf: Option<String>,
+        toml: Option<String>,
+    ) -> Result<TrainWorker, JsError> {
         let spec: SessionSpec =
             serde_json::from_str(spec).map_err(|e| js(format!("the run's settings: {e}")))?;
-        let session = Session::new(spec, &Device::flex().autodiff()).map_err(js)?;
-        Ok(Self { session })
+        let robot = texts(urdf, toml)?;
+        let session =
+            Session::new_with(spec, package(&robot)?, &Device::flex().autodiff()).map_err(js)?;
+        Ok(Self { session, robot })
     }
 
-    /// A run from the blob [`TrainWorker::to_bytes`] wrote, continuing where it was.
+    /// A run from the blob [`TrainWorker::to_bytes`] wrote, continuing where it was (with the
+    /// dropped robot's texts when it was trained for one).
     #[wasm_bindgen(js_name = fromBytes)]
-    pub fn from_bytes(bytes: &[u8]) -> Result<TrainWorker, JsError> {
-        let session = Session::from_bytes(bytes, &Device::flex().autodiff()).map_err(js)?;
-        Ok(Self { session })
+    pub fn from_bytes(
+        bytes: &[u8],
+        urdf: Option<String>,
+        toml: Option<String>,
+    ) -> Result<TrainWorker, JsError> {
+        let robot = texts(urdf, toml)?;
+        let session = Session::from_bytes_with(bytes, package(&robot)?, &Device::flex().autodiff())
+            .map_err(js)?;
+        Ok(Self { session, robot })
     }
 
     /// Trains at least `min_steps` steps, then to the episode's end; returns the steps taken.
@@ -107,10 +143,12 @@ impl TrainWorker {
         Ok(out.into())
     }
 
-    /// The download: a zip of `policy.json` and the weights.
+    /// The download: a zip of `policy.json` and the weights (and, for a dropped robot, its
+    /// URDF and reach.toml under `robot/`).
     #[wasm_bindgen(js_name = policyZip)]
     pub fn policy_zip(&self) -> Result<Vec<u8>, JsError> {
-        training::policy_zip(&self.files()?).map_err(js)
+        let robot = self.robot.as_ref().map(|(u, t)| (u.as_str(), t.as_str()));
+        training::policy_zip(&self.files()?, robot).map_err(js)
     }
 
     /// The download's file name.
@@ -139,8 +177,15 @@ impl TrainWorker {
 /// The download of a policy kept without its run (a finished run restored from IndexedDB): a
 /// zip of `policy.json` and the weights.
 #[wasm_bindgen(js_name = policyZipOf)]
-pub fn policy_zip_of(json: String, weights: Vec<u8>) -> Result<Vec<u8>, JsError> {
-    training::policy_zip(&session::PolicyFiles { json, weights }).map_err(js)
+pub fn policy_zip_of(
+    json: String,
+    weights: Vec<u8>,
+    urdf: Option<String>,
+    toml: Option<String>,
+) -> Result<Vec<u8>, JsError> {
+    let robot = texts(urdf, toml)?;
+    let robot = robot.as_ref().map(|(u, t)| (u.as_str(), t.as_str()));
+    training::policy_zip(&session::PolicyFiles { json, weights }, robot).map_err(js)
 }
 
 /// The download's file name for a run's spec (JSON) after `timesteps` steps.

@@ -55,11 +55,13 @@ pub fn download_name(spec: &SessionSpec, timesteps: u64) -> String {
 }
 
 /// `policy.json` and the weights, stored (not compressed: the weights do not compress) in a
-/// zip at its top level, under the names `policy.json` gives.
+/// zip at its top level, under the names `policy.json` gives; for a robot that is not built in
+/// (`robot`: its URDF and reach-spec texts) also `robot/robot.urdf` and `robot/reach.toml`, the
+/// `robot/` folder `train` keeps beside a custom robot's policy.
 ///
 /// # Errors
 /// [`ZipError`] for a `policy.json` that is not one, or an archive that cannot be written.
-pub fn policy_zip(files: &PolicyFiles) -> Result<Vec<u8>, ZipError> {
+pub fn policy_zip(files: &PolicyFiles, robot: Option<(&str, &str)>) -> Result<Vec<u8>, ZipError> {
     let meta: policy::PolicyMeta =
         serde_json::from_str(&files.json).map_err(|e| ZipError::Meta {
             reason: e.to_string(),
@@ -70,10 +72,15 @@ pub fn policy_zip(files: &PolicyFiles) -> Result<Vec<u8>, ZipError> {
     let mut zip = ::zip::ZipWriter::new(Cursor::new(Vec::new()));
     let options = ::zip::write::SimpleFileOptions::default()
         .compression_method(::zip::CompressionMethod::Stored);
-    for (name, bytes) in [
+    let mut entries = vec![
         ("policy.json", files.json.as_bytes()),
         (meta.weights.as_str(), files.weights.as_slice()),
-    ] {
+    ];
+    if let Some((urdf, toml)) = robot {
+        entries.push(("robot/robot.urdf", urdf.as_bytes()));
+        entries.push(("robot/reach.toml", toml.as_bytes()));
+    }
+    for (name, bytes) in entries {
         zip.start_file(name, options).map_err(|e| write(&e))?;
         zip.write_all(bytes).map_err(|e| write(&e))?;
     }
@@ -109,7 +116,7 @@ mod tests {
         let files = s
             .policy_files(serde_json::json!({"trained_in": "test"}), GIT_COMMIT)
             .unwrap();
-        let bytes = policy_zip(&files).unwrap();
+        let bytes = policy_zip(&files, None).unwrap();
         let mut zip = ::zip::ZipArchive::new(Cursor::new(bytes)).unwrap();
         assert_eq!(zip.len(), 2);
         let mut json = String::new();

@@ -38,12 +38,22 @@ pub fn is_policy_zip(path: &Path) -> bool {
             .is_some_and(|e| e.eq_ignore_ascii_case("zip"))
 }
 
-/// `policy.json` and the weights it names from a zip, each within [`MAX_POLICY_FILE_BYTES`].
-fn read_zip(path: &Path) -> Result<(String, Vec<u8>)> {
+/// `policy.json` and the weights it names from a zip, each within [`MAX_POLICY_FILE_BYTES`],
+/// and the robot of `robot/` (a URDF and its reach.toml) when the policy is for a robot that is
+/// not built in.
+fn read_zip(path: &Path) -> Result<(String, Vec<u8>, Option<robots::RobotPackage>)> {
     use std::io::Read as _;
     let file = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
     let mut zip = zip::ZipArchive::new(file)
         .with_context(|| format!("{}: not a zip archive", path.display()))?;
+    // A robot that is not built in travels in `robot/`: its reach.toml and its one URDF.
+    let urdf_name: Option<String> = zip
+        .file_names()
+        .filter_map(|n| n.ok().map(std::borrow::Cow::into_owned))
+        .find(|n| {
+            n.strip_prefix("robot/")
+                .is_some_and(|rest| rest.ends_with(".urdf") && !rest.contains('/'))
+        });
     let mut read = |name: &str| -> Result<Vec<u8>> {
         let entry = zip
             .by_name(name)
@@ -67,7 +77,22 @@ fn read_zip(path: &Path) -> Result<(String, Vec<u8>)> {
     let meta: policy::PolicyMeta = serde_json::from_str(&json)
         .map_err(|e| anyhow::anyhow!("{}: policy.json: {e}", path.display()))?;
     let weights = read(&meta.weights)?;
-    Ok((json, weights))
+    let package = match urdf_name {
+        Some(urdf_name) => {
+            let text = |bytes: Vec<u8>, name: &str| {
+                String::from_utf8(bytes)
+                    .with_context(|| format!("{}: `{name}` is not UTF-8", path.display()))
+            };
+            let urdf = text(read(&urdf_name)?, &urdf_name)?;
+            let spec = text(read("robot/reach.toml")?, "robot/reach.toml")?;
+            Some(
+                robots::RobotPackage::from_strs(&urdf, &spec)
+                    .with_context(|| format!("{}: the robot in robot/", path.display()))?,
+            )
+        }
+        None => None,
+    };
+    Ok((json, weights, package))
 }
 
 /// Loads a policy and the environment it was trained in (rebuilt from the policy's own
@@ -77,8 +102,8 @@ fn read_zip(path: &Path) -> Result<(String, Vec<u8>)> {
 /// Missing or malformed files, weights that do not fit.
 pub fn load(dir: &Path) -> Result<(Policy, ReachEnv, RunSettings)> {
     if is_policy_zip(dir) {
-        let (json, weights) = read_zip(dir)?;
-        let (policy, env) = eval::load_policy(&json, &weights, &Device::flex())
+        let (json, weights, package) = read_zip(dir)?;
+        let (policy, env) = eval::load_policy_with(&json, &weights, &Device::flex(), package)
             .map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
         let descriptor = eval::descriptor_of(&policy)?;
         let settings = RunSettings::from_descriptor(&descriptor, &policy.meta().algo);

@@ -365,6 +365,25 @@ impl WebHandle {
         })
     }
 
+    /// The URDF and reach-spec texts of the dropped robot shown (`{ robot, urdf, toml }`), what
+    /// the training worker rebuilds it from; `null` when the robot shown is built in.
+    #[wasm_bindgen(js_name = droppedRobotTexts, unchecked_return_type = "{ robot: string; urdf: string; toml: string } | null")]
+    pub fn dropped_robot_texts(&self) -> Result<JsValue, JsError> {
+        let app = self.shared.app.borrow();
+        if !app.playground.is_dropped_robot() {
+            return Ok(JsValue::NULL);
+        }
+        match &app.robots.texts {
+            Some((urdf, toml)) => super::state::object(&[
+                ("robot", app.playground.robot_id().into()),
+                ("urdf", urdf.as_str().into()),
+                ("toml", toml.as_str().into()),
+            ])
+            .map_err(|e| JsError::new(&js_error(e))),
+            None => Ok(JsValue::NULL),
+        }
+    }
+
     /// Plays the actor of a run training in this tab (what `web/train.js` receives from its
     /// worker: `policy.json`'s text and the weights' bytes) for the scene shown, as the policy
     /// "trained in this tab"; returns the state. Throws for files that do not load or a policy

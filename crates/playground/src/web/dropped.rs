@@ -60,6 +60,35 @@ pub(super) async fn drop_files(
             bytes: f.size() as u64,
         })
         .collect();
+    // A policy's zip (the Train panel's download) plays like its two files.
+    if let [(path, file)] = entries.as_slice()
+        && path.to_ascii_lowercase().ends_with(".zip")
+        && file.size() as u64 <= 2 * MAX_POLICY_FILE_BYTES
+    {
+        let bytes = read_bytes(file).await?;
+        let refused = |e: String| {
+            show_message(
+                Level::Warning,
+                &format!("The dropped files were refused: {e}. The page goes on as it was."),
+            );
+            e
+        };
+        if let Some((json, weights)) =
+            crate::dropped::policy_zip(path, &bytes).map_err(|e| refused(e.to_string()))?
+        {
+            let id = dropped_id(path, "");
+            install(
+                shared,
+                &id,
+                &json,
+                &weights,
+                &format!("{path}: policy.json"),
+                path,
+            )
+            .map_err(refused)?;
+            return Ok(JsValue::NULL);
+        }
+    }
     let gathering = shared.app.borrow().robots.files.is_some();
     let robot = is_robot_drop(described.iter().map(|f| f.name.as_str()))
         || (gathering && pick(&described).is_err());

@@ -32,6 +32,8 @@ pub(super) struct DroppedRobots {
     pub(super) files: Option<RobotFiles>,
     /// The dropped robot last shown (the picker's entry for it) and its link meshes.
     pub(super) shown: Option<(robots::RobotPackage, Vec<Option<Arc<MeshData>>>)>,
+    /// That robot's URDF and reach-spec texts (what the training worker rebuilds it from).
+    pub(super) texts: Option<(String, String)>,
 }
 
 /// What a drop came to, for `loadRobotFiles`' promise.
@@ -199,6 +201,7 @@ async fn load_inner(
         RobotLoad::Ready(robot) => *robot,
     };
     let package = robot.package.clone();
+    let urdf_text = set.urdf().ok().map(|(_, text)| text.to_owned());
     shared
         .change(|app| {
             app.playground.set_package(package.clone())?;
@@ -212,6 +215,7 @@ async fn load_inner(
                 ..options
             });
             app.robots.shown = Some((package.clone(), robot.visual_meshes.clone()));
+            app.robots.texts = urdf_text.clone().map(|u| (u, robot.toml.clone()));
             app.scene_changed();
             if let Err(e) = app
                 .dom
