@@ -107,24 +107,39 @@ async function measurePlaying(page, ms) {
 async function measureTraining(browser) {
   const { page, context } = await openPage(browser, server.url, '?robot=ur3&env=e1');
   await page.evaluate(() => window.reachlab.train.forget());
+  // requestAnimationFrame intervals on the main thread, in phases.
   await page.evaluate(() => {
-    window.reachlab.setContinuous(true);
-    window.__frames = [];
+    window.__phase = 'baseline';
+    window.__frames = { baseline: [], drawing: [], idle: [] };
     let last = performance.now();
     const tick = (t) => {
-      window.__frames.push(t - last);
+      window.__frames[window.__phase]?.push(t - last);
       last = t;
       if (!window.__stopFrames) requestAnimationFrame(tick);
     };
     requestAnimationFrame(tick);
+    window.reachlab.setContinuous(true);
+  });
+  // Baseline: the page redrawing every frame, nothing training.
+  await sleep(5000);
+  await page.evaluate(() => {
+    window.__phase = 'drawing';
   });
   await page.evaluate(() => window.reachlab.train.start({ algo: 'td3', preset: 'fast', seed: 0, evaluateEvery: 1000 }));
+  // While training: first redrawing every frame, then with the page's own drawing idle (the
+  // frame loop asleep, so the intervals are the main thread's alone, not the software
+  // rasteriser's).
+  await sleep(20000);
+  await page.evaluate(() => {
+    window.reachlab.setContinuous(false);
+    window.__phase = 'idle';
+  });
   const done = await page.evaluate(() => window.reachlab.train.until((s) => s.state === 'finished', 600_000));
   const intervals = await page.evaluate(() => {
     window.__stopFrames = true;
-    return window.__frames.slice(5);
+    const f = window.__frames;
+    return { baseline: f.baseline.slice(2), drawing: f.drawing.slice(2), idle: f.idle.slice(2) };
   });
-  await page.evaluate(() => window.reachlab.setContinuous(false));
   await context.close();
   const first = done.evaluations.find((e) => e.metrics.success_rate >= 0.98);
   return { done, intervals, first };
@@ -221,8 +236,14 @@ for (const r of rows) {
       `first at >= 0.98: ${t.first ? `${t.first.timesteps} steps, ${f1(t.first.trainingMs / 1000)} s` : 'not reached'}; ` +
       `at 12,000: ${last.metrics.success_rate}, ${f1(1000 * last.metrics.mean_abs_position_error)} mm; wall time ${f1(t.done.elapsedMs / 1000)} s with the evaluations`,
   );
-  console.log(
-    `  ${r.backend} main thread while training (continuous redraw, ${t.intervals.length} frames): frame interval median ${f1(quantile(t.intervals, 0.5))} ms, ` +
-      `p99 ${f1(quantile(t.intervals, 0.99))} ms, max ${f1(Math.max(...t.intervals))} ms (target p99 <= 33 ms)`,
-  );
+  for (const [label, xs] of [
+    ['redrawing every frame, before training (baseline)', t.intervals.baseline],
+    ['redrawing every frame, while training', t.intervals.drawing],
+    ["page's drawing idle, while training", t.intervals.idle],
+  ]) {
+    console.log(
+      `  ${r.backend} main thread, ${label} (${xs.length} frames): frame interval median ${f1(quantile(xs, 0.5))} ms, ` +
+        `p99 ${f1(quantile(xs, 0.99))} ms, max ${f1(Math.max(...xs))} ms (target p99 <= 33 ms)`,
+    );
+  }
 }
