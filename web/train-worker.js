@@ -290,6 +290,22 @@ async function resume() {
   loop();
 }
 
+/**
+ * Pause and Stop: the loop returns at its next check (the run is at an episode boundary between
+ * slices); the page gets the progress and the actor, and the run is checkpointed.
+ */
+async function halt(next) {
+  state = next;
+  await yieldToMessages();
+  sendProgress();
+  sendPolicy();
+  try {
+    await checkpoint();
+  } catch (error) {
+    post({ type: 'error', message: `The run could not be saved (${error?.message ?? error})`, state });
+  }
+}
+
 self.onmessage = async (event) => {
   const message = event.data ?? {};
   try {
@@ -308,31 +324,14 @@ self.onmessage = async (event) => {
         break;
       case 'pause':
         if (state !== 'running') break;
-        state = 'paused';
-        // The loop returns at its next check; the run is at an episode boundary between slices.
-        await yieldToMessages();
-        sendProgress();
-        sendPolicy();
-        try {
-          await checkpoint();
-        } catch (error) {
-          post({ type: 'error', message: `The run could not be saved (${error?.message ?? error})`, state });
-        }
+        await halt('paused');
         break;
       case 'resume':
         await resume();
         break;
       case 'stop':
         if (!trainer || state === 'finished') break;
-        state = 'stopped';
-        await yieldToMessages();
-        sendProgress();
-        sendPolicy();
-        try {
-          await checkpoint();
-        } catch (error) {
-          post({ type: 'error', message: `The run could not be saved (${error?.message ?? error})`, state });
-        }
+        await halt('stopped');
         break;
       case 'saved':
         post({ type: 'saved', run: summary(await load()) });

@@ -221,28 +221,26 @@ fn build_hash(site: &Path) -> Result<String> {
     Ok(format!("{hash:016x}"))
 }
 
-/// Prints each page file's size, raw and gzipped (`gzip -9`, as a static host would serve it).
+/// Prints each page file's size, raw and gzipped (`gzip -9`, as a static host would serve it),
+/// then the training worker's files.
 fn print_weight(site: &Path) -> Result<()> {
-    let (mut raw_total, mut gzip_total) = (0, 0);
     eprintln!("page weight ({}):", site.display());
-    for name in PAGE_FILES {
-        let path = site.join(name);
-        let raw = std::fs::metadata(&path)
-            .with_context(|| format!("reading {}", path.display()))?
-            .len();
-        let gzip = gzip_size(&path)?;
-        eprintln!("  {name:<20} {raw:>9} B  {gzip:>8} B gzip");
-        raw_total += raw;
-        gzip_total += gzip;
-    }
+    let (_, gzip_total) = print_sizes(site, PAGE_FILES, "total")?;
     eprintln!(
-        "  {:<20} {raw_total:>9} B  {gzip_total:>8} B gzip ({:.2} MB gzip; budget 1.5 MB)",
-        "total",
+        "  {:<20} ({:.2} MB gzip; budget 1.5 MB)",
+        "",
         gzip_total as f64 / 1e6
     );
-    let (mut raw_total, mut gzip_total) = (0, 0);
     eprintln!("training worker (fetched when a run starts, not part of the page weight):");
-    for name in TRAINER_FILES {
+    print_sizes(site, TRAINER_FILES, "total")?;
+    Ok(())
+}
+
+/// Prints the raw and gzipped size of each of `names` in `site` and their total; returns the
+/// totals.
+fn print_sizes(site: &Path, names: &[&str], total: &str) -> Result<(u64, u64)> {
+    let (mut raw_total, mut gzip_total) = (0, 0);
+    for name in names {
         let path = site.join(name);
         let raw = std::fs::metadata(&path)
             .with_context(|| format!("reading {}", path.display()))?
@@ -252,8 +250,8 @@ fn print_weight(site: &Path) -> Result<()> {
         raw_total += raw;
         gzip_total += gzip;
     }
-    eprintln!("  {:<20} {raw_total:>9} B  {gzip_total:>8} B gzip", "total");
-    Ok(())
+    eprintln!("  {total:<20} {raw_total:>9} B  {gzip_total:>8} B gzip");
+    Ok((raw_total, gzip_total))
 }
 
 /// The size of `path` gzipped with `gzip -9`.
