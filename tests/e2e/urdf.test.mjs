@@ -1,7 +1,7 @@
 // End-to-end tests of a robot of one's own in the page (issue 13): the test mesh arm's folder
-// dropped onto the page is derived and shown, and IK reaches a dragged target; a missing mesh
-// is listed and dropping it completes the robot; bad URDFs give a message and the robot shown
-// stays. Also measures the derivation in wasm for the six robots and the test robots.
+// dropped onto the page (as a folder, or zipped as one file) is derived and shown, and IK
+// reaches a dragged target; a missing mesh is listed and dropping it completes the robot; bad
+// URDFs give a message and the robot shown stays. Also measures the derivation in wasm for the six robots and the test robots.
 //
 //   REACHLAB_E2E_BACKEND=webgl2|webgpu node --test urdf.test.mjs
 //
@@ -123,6 +123,45 @@ const loadRobot = (page, files, options) =>
     [files, options],
   );
 
+/** CRC-32 (IEEE), for the zip below. */
+function crc32(bytes) {
+  let c = ~0;
+  for (const b of bytes) {
+    c ^= b;
+    for (let k = 0; k < 8; k++) c = (c >>> 1) ^ (0xedb88320 & -(c & 1));
+  }
+  return ~c >>> 0;
+}
+
+/** A zip (stored entries, no compression) of `files` (`{ path, bytes }`), as `number[]`: what
+ * a user makes of a robot's folder with any archiver. */
+function zipOf(files) {
+  const u16 = (v) => [v & 0xff, (v >>> 8) & 0xff];
+  const u32 = (v) => [v & 0xff, (v >>> 8) & 0xff, (v >>> 16) & 0xff, (v >>> 24) & 0xff];
+  const local = [];
+  const central = [];
+  for (const f of files) {
+    const name = [...Buffer.from(f.path)];
+    const crc = crc32(f.bytes);
+    // version, flags, method (stored), time, date, crc, sizes, name length, extra length
+    const common = [
+      ...u16(20), ...u16(0), ...u16(0), ...u16(0), ...u16(0),
+      ...u32(crc), ...u32(f.bytes.length), ...u32(f.bytes.length), ...u16(name.length), ...u16(0),
+    ];
+    // made by, common, comment length, disk, internal and external attributes, local offset
+    central.push(
+      ...u32(0x02014b50), ...u16(20), ...common,
+      ...u16(0), ...u16(0), ...u16(0), ...u32(0), ...u32(local.length), ...name,
+    );
+    local.push(...u32(0x04034b50), ...common, ...name, ...f.bytes);
+  }
+  const end = [
+    ...u32(0x06054b50), ...u16(0), ...u16(0), ...u16(files.length), ...u16(files.length),
+    ...u32(central.length), ...u32(local.length), ...u16(0),
+  ];
+  return [...local, ...central, ...end];
+}
+
 /** Drags with the mouse from canvas pixel `from` to `to` in small steps. */
 async function drag(page, from, to) {
   const box = await page.locator('#playground-canvas').boundingBox();
@@ -167,6 +206,21 @@ test('a dropped robot folder is derived and shown, and IK reaches a dragged targ
   assert.equal(s.robot, 'mesh_arm', 'the picker keeps the dropped robot');
   assert.equal(s.droppedRobot, true);
   await page.screenshot({ path: path.join(artifactsDir, `urdf-mesh-arm-${backend}.png`) });
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('a dropped zip of a robot folder is derived and shown as the folder is', async () => {
+  const { page, context, errors } = await openPage(browser, server.url, '?robot=ur3&mode=ik');
+  const zip = zipOf(folder('tests/robots/mesh_arm'));
+  assert.equal(await dropLoose(page, [{ name: 'mesh_arm.zip', bytes: zip }]), false, 'the page takes the drop');
+  await page.waitForFunction(() => window.reachlab.state().droppedRobot, null, { timeout: 60_000 });
+  let s = await state(page);
+  assert.equal(s.robot, 'mesh_arm');
+  assert.equal(s.joints.length, 6);
+  assert.equal(s.ik, 'reached');
+  s = await page.evaluate((t) => window.reachlab.setTarget(t), [s.target[0], s.target[1] + 0.02, s.target[2]]);
+  assert.equal(s.ik, 'reached', s.status);
   assert.deepEqual(errors, []);
   await context.close();
 });

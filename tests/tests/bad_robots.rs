@@ -299,6 +299,15 @@ fn an_environment_table_with_a_bad_name_or_shape_is_refused() {
 }
 
 #[wasm_bindgen_test(unsupported = test)]
+fn spec_bad_fixed_axis() {
+    let e = spec_error(corpus!("spec_bad_fixed_axis.toml"));
+    assert!(
+        matches!(&e, SpecError::InvalidValue { field, .. } if field == "e1.fixed_axes"),
+        "{e:?}"
+    );
+}
+
+#[wasm_bindgen_test(unsupported = test)]
 fn spec_negative_penalty() {
     let e = spec_error(corpus!("spec_negative_penalty.toml"));
     assert!(

@@ -90,9 +90,10 @@ impl Rng {
     }
 }
 
-/// The sanity checks of a derived spec: the home is within limits and collision-free, and IK
-/// from home (holding the home orientation, as the env commands it) reaches ≥ 95 % of random
-/// targets in the target box. Returns the reachable fraction.
+/// The sanity checks of a derived spec: the home is within limits and collision-free, an E2
+/// obstacle is derived clear of the robot at home and of the targets, and IK from home (holding
+/// the home orientation, as the env commands it) reaches ≥ 95 % of random targets in the target
+/// box. Returns the reachable fraction.
 fn check_sane(label: &str, d: &Derived) -> f64 {
     let package = &d.package;
     let robot = &package.robot;
@@ -105,7 +106,12 @@ fn check_sane(label: &str, d: &Derived) -> f64 {
         !model.self_collision(&placement).unwrap(),
         "{label}: home in self-collision"
     );
-    if let Ok(e2) = package.spec.env(robots::EnvId::E2) {
+    {
+        // Every robot here gets an E2 (an obstacle fits beside the line if not on it).
+        let e2 = package
+            .spec
+            .env(robots::EnvId::E2)
+            .unwrap_or_else(|e| panic!("{label}: no E2 derived ({e})"));
         let obstacle = e2.obstacle.expect("e2 has an obstacle").aabb();
         assert!(
             !model.obstacle_collision(&placement, &obstacle).unwrap(),
@@ -240,6 +246,10 @@ fn the_test_robots_derive() {
 
     let d = timed_derive("planar3", PLANAR, &mut no_meshes, &DeriveOptions::default());
     assert_eq!(d.report.planar_axis, Some(2));
+    // Its plane's normal is fixed in every environment: commands stay in the plane.
+    for env in d.package.spec.envs() {
+        assert_eq!(env.fixed_axes, [false, false, true], "{}", env.id);
+    }
     assert!(
         d.report.joints.iter().any(|j| j.0 == "joint_3" && j.3),
         "the continuous joint is bounded"
@@ -430,15 +440,14 @@ fn success_of(trainer: &rl::Trainer<env::ReachEnv>, episodes: u64) -> (f64, f64)
     )
 }
 
-/// A short E1 run (30,000 steps of small networks, ≈ 40 s) on each trainable test robot reaches
-/// half its targets or more, from none untrained (native only). The planar arm is not trained:
-/// the env commands 3-D tool moves holding the home orientation, and a planar arm's tool cannot
-/// leave its plane, so every command off the plane fails IK.
+/// A short E1 run (30,000 steps of small networks, ≈ 25 s; 10,000 for the planar arm) on each
+/// test robot reaches half its targets or more, from few or none untrained (native only). The planar arm trains because its derived
+/// spec fixes the plane's normal (`fixed_axes`): the policy's 3-D moves are commanded in the
+/// plane, where its tool can go while holding the home orientation.
 #[cfg(not(target_arch = "wasm32"))]
 #[test]
 fn a_short_e1_run_improves_on_the_untrained_policy() {
     use toml::{Table, Value};
-    const STEPS: u64 = 30_000;
     let panda = DeriveOptions {
         tip: Some("panda_hand_tcp".into()),
         ..DeriveOptions::default()
@@ -446,11 +455,21 @@ fn a_short_e1_run_improves_on_the_untrained_policy() {
     let robots = [
         (
             "mesh_arm",
+            30_000,
             derive(MESH_ARM, &mut meshes(MESHES), &DeriveOptions::default()).unwrap(),
         ),
-        ("panda", derive(PANDA, &mut no_meshes, &panda).unwrap()),
+        (
+            "panda",
+            30_000,
+            derive(PANDA, &mut no_meshes, &panda).unwrap(),
+        ),
+        (
+            "planar3",
+            10_000,
+            derive(PLANAR, &mut no_meshes, &DeriveOptions::default()).unwrap(),
+        ),
     ];
-    for (label, d) in robots {
+    for (label, steps, d) in robots {
         let env =
             env::ReachEnv::new(d.package, env::ReachConfig::paper(robots::EnvId::E1)).unwrap();
         let mut o = Table::new();
@@ -460,17 +479,17 @@ fn a_short_e1_run_improves_on_the_untrained_policy() {
         );
         o.insert("batch_size".into(), Value::Integer(64));
         o.insert("learning_starts".into(), Value::Integer(300));
-        o.insert("total_timesteps".into(), Value::Integer(STEPS as i64));
+        o.insert("total_timesteps".into(), Value::Integer(steps as i64));
         let config =
             rl::AlgoConfig::resolve(rl::config::PAPER_CODE, rl::Algo::Td3, true, &o).unwrap();
         let device = burn::tensor::Device::flex().autodiff();
         let mut trainer = rl::Trainer::new(env, config, 1, &device).unwrap();
         let before = success_of(&trainer, 40);
         let start = web_time_now();
-        trainer.learn(STEPS, |_, _| true).unwrap();
+        trainer.learn(steps, |_, _| true).unwrap();
         let after = success_of(&trainer, 40);
         println!(
-            "{label}: E1 success {:.3} untrained -> {:.3}, final distance {:.3} -> {:.3} m after {STEPS} TD3+HER steps ({:.0} s)",
+            "{label}: E1 success {:.3} untrained -> {:.3}, final distance {:.3} -> {:.3} m after {steps} TD3+HER steps ({:.0} s)",
             before.0,
             after.0,
             before.1,
@@ -478,8 +497,8 @@ fn a_short_e1_run_improves_on_the_untrained_policy() {
             (web_time_now() - start) / 1e3
         );
         // (3,000 steps moved 1 or 2 of 40 targets into reach, and which ones changed with the
-        // float kernels burn was built with; at 30,000 the mesh arm reached 40 of 40, the Panda
-        // 36 of 40.)
+        // float kernels burn was built with; at 30,000 the mesh arm reached 36 of 40, the Panda
+        // 37 of 40; the planar arm 35 of 40 at 10,000, from 2 untrained.)
         assert!(
             after.0 > before.0 && after.0 >= 0.5,
             "{label}: success {before:?} -> {after:?}"

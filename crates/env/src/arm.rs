@@ -31,6 +31,8 @@ pub struct Arm {
     keep_state_on_rejection: bool,
     /// The IK target orientation (the home orientation, as the paper builds it).
     target_rotation: DMat3,
+    /// The home tool coordinate (f64) on each axis commands hold fixed (a planar arm's plane).
+    fixed: [Option<f64>; 3],
     /// `(s[N−1] − s[N−2]) / dt` of the profile for a unit move.
     velocity_gain: f64,
     q: Vec<f64>,
@@ -112,6 +114,7 @@ impl Arm {
             swept_check: config.swept_collision_check,
             keep_state_on_rejection: config.keep_state_on_rejection,
             target_rotation: paper_target_rotation(q0),
+            fixed: [None; 3],
             velocity_gain,
             q: home.to_vec(),
             p: f32x3(home_pose.translation),
@@ -260,15 +263,35 @@ impl Arm {
 
     /// [`Arm::evaluate_command`], keeping the solver's result (its tool pose) and leaving the
     /// joint frames at the result in `self.frames`.
+    /// Holds the tool on `axes` at its home coordinate in every IK command (the spec's
+    /// `fixed_axes`; call it on an arm at home, as [`Arm::new`] leaves it). The target is the
+    /// home coordinate in f64, not the float32 command's: a planar arm's tool cannot leave its
+    /// plane, and the float32 rounding of the plane's coordinate (≈ 1e-9 m) is a residual its
+    /// IK could never remove under the paper's tolerance (`½|e|² < 1e-30`).
+    ///
+    /// # Errors
+    /// The home pose cannot be computed.
+    pub fn with_fixed_axes(mut self, axes: [bool; 3]) -> Result<Self, EnvError> {
+        let home_tool = self.robot.ee_pose(&self.q)?.translation;
+        self.fixed = core::array::from_fn(|a| axes[a].then_some(home_tool[a]));
+        Ok(self)
+    }
+
     fn solve_command(
         &mut self,
         q: &[f64],
         command: [f32; 3],
         obstacles: &[Aabb],
     ) -> Result<(ik::IkSolution, CommandVerdict), EnvError> {
+        let mut translation = f64x3(command);
+        for (a, fixed) in self.fixed.iter().enumerate() {
+            if let Some(c) = fixed {
+                translation[a] = *c;
+            }
+        }
         let target = DAffine3 {
             matrix3: self.target_rotation,
-            translation: f64x3(command),
+            translation,
         };
         let solution = ik::solve_with_frames(&self.robot, &target, q, &self.ik, &mut self.frames)?;
         self.model

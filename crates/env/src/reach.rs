@@ -43,7 +43,8 @@ impl ReachEnv {
             &package.spec.self_pairs,
             &config,
             &spec.home,
-        )?;
+        )?
+        .with_fixed_axes(spec.fixed_axes)?;
         let max_steps = config.max_episode_steps.unwrap_or(spec.max_episode_steps);
         if !(1..=MAX_EPISODE_STEPS).contains(&max_steps) {
             return Err(EnvError::InvalidConfig {

@@ -144,6 +144,8 @@ pub struct ReachTask {
     factor: f32,
     /// Subtracted from a failed step's reward (0 in the paper's environments).
     failure_penalty: f32,
+    /// Axes commands do not move along (a planar arm's plane normal).
+    fixed_axes: [bool; 3],
     obstacle_rule: Option<ObstacleRule>,
     /// The target generator: xoshiro256++ (portable, reproducible on every target).
     rng: Xoshiro256PlusPlus,
@@ -173,6 +175,7 @@ impl ReachTask {
             max_steps,
             factor,
             failure_penalty: spec.failure_penalty as f32,
+            fixed_axes: spec.fixed_axes,
             obstacle,
             obstacle_rule,
             rng: Xoshiro256PlusPlus::seed_from_u64(0),
@@ -275,10 +278,18 @@ impl ReachTask {
     }
 
     /// The tool position an action commands from `p`: the action clipped to `[-1, 1]` and
-    /// scaled by the step factor, in float32 as the original computes it.
+    /// scaled by the step factor, in float32 as the original computes it. On a fixed axis
+    /// (the spec's `fixed_axes`) the command keeps `p`'s coordinate, whatever the action says
+    /// (and the arm's IK holds the exact home coordinate there: [`crate::Arm::with_fixed_axes`]).
     pub fn command_for(&self, p: [f32; 3], action: &[f32; 3]) -> [f32; 3] {
         let a: [f32; 3] = core::array::from_fn(|i| action[i].clamp(-1.0, 1.0));
-        core::array::from_fn(|i| p[i] + a[i] * self.factor)
+        core::array::from_fn(|i| {
+            if self.fixed_axes[i] {
+                p[i]
+            } else {
+                p[i] + a[i] * self.factor
+            }
+        })
     }
 
     /// Whether a commanded tool position lies in the search box (inclusive).
@@ -477,6 +488,48 @@ mod tests {
         let mut e1 = ReachEnv::builtin("ur3", ReachConfig::paper(EnvId::E1)).unwrap();
         e1.reset(Some(3)).unwrap();
         assert!(e1.obstacle().is_none() && e1.task().obstacle_rule().is_none());
+    }
+
+    /// A fixed axis (a planar arm's plane normal) ignores the action's component on it: the
+    /// command keeps the tool's coordinate there exactly, and a step that would have left the
+    /// search box along it moves in the others. Bad lists are refused with the field named.
+    #[wasm_bindgen_test(unsupported = test)]
+    fn a_fixed_axis_ignores_the_action_along_it() {
+        let (urdf, spec) = robots::builtin_files("ur3").unwrap();
+        let with =
+            |axes: &str| spec.replacen("\n[e1]\n", &format!("\n[e1]\nfixed_axes = {axes}\n"), 1);
+        let package = robots::RobotPackage::from_strs(urdf, &with(r#"["z"]"#)).unwrap();
+        assert_eq!(
+            package.spec.env(EnvId::E1).unwrap().fixed_axes,
+            [false, false, true]
+        );
+        let mut env = ReachEnv::new(package, ReachConfig::paper(EnvId::E1)).unwrap();
+        env.reset(Some(5)).unwrap();
+        let p = env.achieved();
+        let c = env.task().command_for(p, &[0.5, -0.25, 1.0]);
+        assert_eq!(c[2], p[2]);
+        assert_ne!(c[0], p[0]);
+        assert_ne!(c[1], p[1]);
+        // Full speed up along z for the whole episode: with z fixed, the tool never leaves
+        // the search box and never rises.
+        let mut env_free = ReachEnv::builtin("ur3", ReachConfig::paper(EnvId::E1)).unwrap();
+        env_free.reset(Some(5)).unwrap();
+        let mut left = false;
+        while !env_free.is_done() {
+            let s = env_free.step(&[0.0, 0.0, 1.0]).unwrap();
+            left |= !s.info.inside_search_box;
+        }
+        assert!(left, "the free UR3 leaves the box going up");
+        let z0 = env.achieved()[2];
+        while !env.is_done() {
+            let s = env.step(&[0.0, 0.0, 1.0]).unwrap();
+            assert!(s.info.inside_search_box);
+            assert!((env.achieved()[2] - z0).abs() < 1e-3);
+        }
+        for bad in [r#"["w"]"#, r#"["x", "x"]"#, r#"["x", "y", "z"]"#] {
+            let e = robots::RobotPackage::from_strs(urdf, &with(bad)).unwrap_err();
+            assert!(e.to_string().contains("e1.fixed_axes"), "{bad}: {e}");
+        }
     }
 
     /// A third environment is a table of the robot's spec: the env takes its obstacle and

@@ -260,6 +260,11 @@ pub struct EnvSpec {
     /// are truncations, bootstrapped through, so a policy is never taught to avoid them); E3
     /// sets it so that its policies learn to keep clear of the obstacle they see.
     pub failure_penalty: f64,
+    /// Tool axes (x, y, z) a command does not move along: the action's component on a fixed
+    /// axis is ignored and IK holds the home tool's coordinate there. A planar
+    /// arm's plane normal is fixed (derivation writes it), since its tool cannot leave the
+    /// plane; the paper's robots fix none.
+    pub fixed_axes: [bool; 3],
 }
 
 /// Where an episode's random obstacle comes from (E3): a sphere whose centre is uniform in
@@ -587,6 +592,8 @@ struct RawEnv {
     random_obstacle: Option<RawRandomObstacle>,
     #[serde(default)]
     failure_penalty: f64,
+    #[serde(default)]
+    fixed_axes: Vec<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -732,6 +739,33 @@ fn env_spec(id: EnvId, raw: &RawEnv, robot: &Robot) -> Result<EnvSpec, SpecError
             reason: "must not be negative (it is subtracted from the reward)",
         });
     }
+    let mut fixed_axes = [false; 3];
+    for name in &raw.fixed_axes {
+        let axis = match name.as_str() {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            _ => {
+                return Err(SpecError::InvalidValue {
+                    field: format!("{id}.fixed_axes"),
+                    reason: "entries must be \"x\", \"y\" or \"z\"",
+                });
+            }
+        };
+        if fixed_axes[axis] {
+            return Err(SpecError::InvalidValue {
+                field: format!("{id}.fixed_axes"),
+                reason: "an axis is listed twice",
+            });
+        }
+        fixed_axes[axis] = true;
+    }
+    if fixed_axes.iter().all(|&f| f) {
+        return Err(SpecError::InvalidValue {
+            field: format!("{id}.fixed_axes"),
+            reason: "at least one axis must stay free, or no command moves the tool",
+        });
+    }
     let obstacle = match &raw.obstacle {
         None => None,
         Some(o) => {
@@ -792,5 +826,6 @@ fn env_spec(id: EnvId, raw: &RawEnv, robot: &Robot) -> Result<EnvSpec, SpecError
         distance_threshold: raw.distance_threshold,
         max_episode_steps: raw.max_episode_steps,
         failure_penalty: raw.failure_penalty,
+        fixed_axes,
     })
 }

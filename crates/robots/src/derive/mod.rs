@@ -526,13 +526,43 @@ pub fn derive(
         }
 
         // The E2 obstacle: between the home tool and the target box centre, clear of both.
+        // On the straight line first; where the arm at home fills the line (a wrist that
+        // points along it), beside the line, up and down before left and right (in the plane
+        // for a planar arm), a growing distance off it.
         let mut obstacle = None;
         let entry = target_box.clamp(home_tool);
         let span = (entry - home_tool).length();
-        'search: for t in [0.5, 0.6, 0.7, 0.4, 0.8] {
+        let along = (entry - home_tool).normalize_or_zero();
+        let (u, v) = match planar_axis {
+            Some(a) => {
+                let normal = DVec3::from_array(core::array::from_fn(|i| f64::from(i == a)));
+                (along.cross(normal).normalize_or_zero(), DVec3::ZERO)
+            }
+            None => {
+                let up = DVec3::Z - along * along.z;
+                let u = if up.length() > 1e-6 {
+                    up.normalize()
+                } else {
+                    along.any_orthonormal_vector()
+                };
+                (u, along.cross(u))
+            }
+        };
+        let mut offsets = vec![DVec3::ZERO];
+        for k in [0.3, 0.6, 0.9] {
+            for side in [u, -u, v, -v] {
+                if side != DVec3::ZERO {
+                    offsets.push(side * (k * span));
+                }
+            }
+        }
+        'search: for (offset, t) in offsets
+            .iter()
+            .flat_map(|&o| [0.5, 0.6, 0.7, 0.4, 0.8].map(|t| (o, t)))
+        {
             let mut radius = (0.25 * span).clamp(0.005, 0.05);
             for _ in 0..4 {
-                let centre = home_tool + (entry - home_tool) * t;
+                let centre = home_tool + (entry - home_tool) * t + offset;
                 // The paper's code tests the sphere as its box plus a 2 mm margin per side.
                 let sphere = Obstacle {
                     centre,
@@ -886,11 +916,23 @@ fn write_toml(
             v3(r.target_box.max)
         );
     };
+    // A planar arm's tool cannot leave its plane: commands do not move it along the normal.
+    let fixed = |w: &mut String| {
+        if let Some(a) = r.planar_axis {
+            let _ = writeln!(
+                w,
+                "# The tool stays in its plane: actions do not move it along {}.\nfixed_axes = [\"{}\"]",
+                ['x', 'y', 'z'][a],
+                ['x', 'y', 'z'][a]
+            );
+        }
+    };
     line!();
     line!("[e1]");
     line!("# E1: reach a random target, no obstacle (the paper's threshold and episode length).");
     line!("max_episode_steps = {MAX_EPISODE_STEPS}");
     line!("distance_threshold = {DISTANCE_THRESHOLD:?}");
+    fixed(w);
     home(w, "e1");
     boxes_of(w, "e1");
     if let Some(o) = &r.obstacle {
@@ -901,6 +943,7 @@ fn write_toml(
         );
         line!("max_episode_steps = {MAX_EPISODE_STEPS}");
         line!("distance_threshold = {DISTANCE_THRESHOLD:?}");
+        fixed(w);
         home(w, "e2");
         boxes_of(w, "e2");
         line!();
@@ -920,6 +963,7 @@ fn write_toml(
         line!("max_episode_steps = {MAX_EPISODE_STEPS}");
         line!("distance_threshold = {DISTANCE_THRESHOLD:?}");
         line!("failure_penalty = 1.0");
+        fixed(w);
         home(w, "e3");
         boxes_of(w, "e3");
         line!();
