@@ -1083,9 +1083,10 @@ impl fmt::Display for DeriveReport {
         if let Some(a) = self.planar_axis {
             writeln!(
                 f,
-                "  the tool never leaves the plane {} = {:.4}: the boxes are thin slabs",
+                "  the tool never leaves the plane {} = {:.4}: the boxes are thin slabs, and commands hold {} (fixed_axes)",
                 ['x', 'y', 'z'][a],
-                self.home_tool[a]
+                self.home_tool[a],
+                ['x', 'y', 'z'][a]
             )?;
         }
         writeln!(f, "reach ≈ {:.3} m", self.reach)?;
