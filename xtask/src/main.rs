@@ -63,9 +63,16 @@ cargo xtask <command>
 ";
 
 /// The repository root (the parent of this crate).
+/// The repository root: the parent of xtask's manifest directory. `cargo run` (the `cargo
+/// xtask` alias) sets `CARGO_MANIFEST_DIR` for the process to the checkout it runs in; the
+/// compile-time value is the fallback. Two checkouts sharing one `CARGO_TARGET_DIR` share one
+/// xtask binary (cargo hashes path packages relative to the workspace, so the binary built in
+/// one counts as fresh in the other), and the compile-time value would name the other one.
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
+    let dir = std::env::var_os("CARGO_MANIFEST_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")));
+    dir.parent()
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("."))
 }
