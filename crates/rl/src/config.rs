@@ -201,6 +201,11 @@ pub struct AlgoConfig {
     pub gradient_steps: usize,
     /// Standard deviation of the Gaussian exploration noise added to actions.
     pub action_noise_std: f32,
+    /// If set, the exploration noise's standard deviation at the last step: it falls linearly
+    /// from `action_noise_std` at step 0 to this at `total_timesteps` (a recipe of our own; the
+    /// paper and SB3 keep it constant, `None`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub action_noise_final_std: Option<f32>,
     /// Hidden widths of actor and critics.
     pub net_arch: Vec<usize>,
     /// Training length.
@@ -241,6 +246,7 @@ struct Layer {
     train_freq: Option<u64>,
     gradient_steps: Option<usize>,
     action_noise_std: Option<f32>,
+    action_noise_final_std: Option<f32>,
     net_arch: Option<Vec<usize>>,
     total_timesteps: Option<u64>,
     adam_epsilon: Option<f32>,
@@ -268,7 +274,7 @@ macro_rules! merge {
 impl Layer {
     fn apply(&mut self, other: Layer) {
         merge!(self, other; learning_rate, buffer_size, learning_starts, batch_size, tau, gamma,
-            train_freq, gradient_steps, action_noise_std, net_arch, total_timesteps, adam_epsilon,
+            train_freq, gradient_steps, action_noise_std, action_noise_final_std, net_arch, total_timesteps, adam_epsilon,
             action_l2, random_eps, obs_clip, policy_delay, target_policy_noise, target_noise_clip,
             n_critics, ent_coef, ent_coef_init, target_entropy, target_update_interval,
             n_sampled_goal, goal_selection_strategy);
@@ -405,6 +411,7 @@ impl AlgoConfig {
             train_freq: need("train_freq", l.train_freq)?,
             gradient_steps: need("gradient_steps", l.gradient_steps)?,
             action_noise_std: need("action_noise_std", l.action_noise_std)?,
+            action_noise_final_std: l.action_noise_final_std,
             net_arch: need("net_arch", l.net_arch)?,
             total_timesteps: need("total_timesteps", l.total_timesteps)?,
             adam_epsilon: l.adam_epsilon.unwrap_or(1e-8),
@@ -477,6 +484,14 @@ impl AlgoConfig {
             self.action_noise_std,
             "must be non-negative",
         )?;
+        if let Some(f) = self.action_noise_final_std {
+            check(
+                "action_noise_final_std",
+                f.is_finite() && f >= 0.0,
+                f,
+                "must be non-negative",
+            )?;
+        }
         check(
             "buffer_size",
             self.buffer_size <= MAX_BUFFER_SIZE,

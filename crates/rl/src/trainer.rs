@@ -158,6 +158,7 @@ impl<E: GoalEnv> Trainer<E> {
         let (obs, _) = env.reset(Some(episode_seed(seed, 0)))?;
         let mut flat_obs = Vec::with_capacity(input_dim);
         layout.write(&obs, &mut flat_obs);
+        // Constant noise is built once; a schedule builds it per step (`noise_now`).
         let noise = (config.action_noise_std > 0.0)
             .then(|| Normal::new(0.0, config.action_noise_std).ok())
             .flatten();
@@ -193,7 +194,7 @@ impl<E: GoalEnv> Trainer<E> {
         } else {
             self.agent.act(&self.flat_obs, false, &mut self.rng)?
         };
-        if let Some(noise) = &self.noise {
+        if let Some(noise) = self.noise_now() {
             for a in &mut action {
                 *a = (*a + noise.sample(&mut self.rng)).clamp(-1.0, 1.0);
             }
@@ -204,6 +205,20 @@ impl<E: GoalEnv> Trainer<E> {
             }
         }
         Ok(action)
+    }
+
+    /// The exploration noise of the current step: constant (SB3's), or, with
+    /// `action_noise_final_std`, falling linearly from `action_noise_std` at step 0 to that at
+    /// `total_timesteps` (and held there after).
+    fn noise_now(&self) -> Option<Normal<f32>> {
+        let Some(last) = self.config.action_noise_final_std else {
+            return self.noise;
+        };
+        let first = self.config.action_noise_std;
+        let progress =
+            (self.num_timesteps as f64 / self.config.total_timesteps as f64).min(1.0) as f32;
+        let std = first + (last - first) * progress;
+        (std > 0.0).then(|| Normal::new(0.0, std).ok()).flatten()
     }
 
     /// One environment step, stored, then the gradient steps that are due.
@@ -371,5 +386,65 @@ impl<E: GoalEnv> Trainer<E> {
         self.flat_obs.clear();
         self.layout.write(&self.obs, &mut self.flat_obs);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use burn::tensor::Device;
+    use toml::{Table, Value};
+    use wasm_bindgen_test::wasm_bindgen_test;
+
+    use super::Trainer;
+    use crate::config::{Algo, AlgoConfig, PAPER_CODE};
+    use crate::envs::PointReach;
+
+    fn trainer(final_std: Option<f64>) -> Trainer<PointReach> {
+        let mut o = Table::new();
+        o.insert("total_timesteps".into(), Value::Integer(1000));
+        o.insert("net_arch".into(), Value::Array(vec![Value::Integer(8)]));
+        if let Some(f) = final_std {
+            o.insert("action_noise_final_std".into(), Value::Float(f));
+        }
+        let config = AlgoConfig::resolve(PAPER_CODE, Algo::Ddpg, false, &o).unwrap();
+        Trainer::new(PointReach::new(), config, 1, &Device::flex().autodiff()).unwrap()
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn the_noise_schedule_falls_linearly_and_constant_noise_is_untouched() {
+        let std_at = |t: &mut Trainer<PointReach>, step: u64| {
+            t.num_timesteps = step;
+            t.noise_now().map(|n| n.std_dev())
+        };
+        let mut constant = trainer(None);
+        for step in [0, 500, 1000, 5000] {
+            assert_eq!(std_at(&mut constant, step), Some(0.1));
+        }
+        let mut falling = trainer(Some(0.02));
+        let expected = [
+            (0, 0.1),
+            (250, 0.08),
+            (500, 0.06),
+            (1000, 0.02),
+            (3000, 0.02),
+        ];
+        for (step, std) in expected {
+            let got = std_at(&mut falling, step).unwrap();
+            assert!((got - std).abs() < 1e-6, "step {step}: {got} against {std}");
+        }
+        // Down to zero: no noise at the end, and no random draws for it.
+        let mut to_zero = trainer(Some(0.0));
+        assert_eq!(std_at(&mut to_zero, 1000), None);
+        assert!(std_at(&mut to_zero, 999).is_some());
+        // The run directory's resolved configuration carries the schedule, and only when set
+        // (the TOML of every earlier run is unchanged).
+        assert!(!constant.config().to_toml().unwrap().contains("final"));
+        let text = falling.config().to_toml().unwrap();
+        assert!(text.contains("action_noise_final_std = 0.02"), "{text}");
+        let back: AlgoConfig = toml::from_str(&text).unwrap();
+        assert_eq!(&back, falling.config());
+        let mut o = Table::new();
+        o.insert("action_noise_final_std".into(), Value::Float(-0.1));
+        assert!(AlgoConfig::resolve(PAPER_CODE, Algo::Td3, false, &o).is_err());
     }
 }
