@@ -104,6 +104,9 @@ pub fn export(
     }
     let algo = settings.algo_name();
     let mut meta = policy.meta().clone();
+    // The command from the run's settings (models written before it carried the overrides, a
+    // longer `total_timesteps` among them, named only the defaults' command).
+    meta.recipe["command"] = record.settings.command().into();
     meta.evaluation = serde_json::json!({
         "random_targets": {
             "episodes": episodes,

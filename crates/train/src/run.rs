@@ -364,11 +364,7 @@ pub fn write_model(
             "timesteps": trainer.num_timesteps(),
             "hyperparameters": record.resolved,
             "reachlab_version": record.version,
-            "command": format!(
-                "cargo run -p train --release -- --robot {} --env {} --algo {}{} --preset {} --seed {}",
-                record.settings.robot, record.settings.env, record.settings.algo,
-                if record.settings.her { " --her" } else { "" }, record.settings.preset, record.settings.seed
-            ),
+            "command": record.settings.command(),
         }),
         git_commit: record.git_commit.clone(),
         evaluation,

@@ -120,6 +120,26 @@ impl RunSettings {
         })
     }
 
+    /// The `train` command line that trains these settings: every override as `--set`
+    /// (`total_timesteps` included), in TOML's spelling, quoted for the shell. (Environment
+    /// options other than the defaults have no flags: they are in the run's `run.toml`.)
+    pub fn command(&self) -> String {
+        let mut c = format!(
+            "cargo run -p train --release -- --robot {} --env {} --algo {}{} --preset {} --seed {}",
+            self.robot,
+            self.env,
+            self.algo,
+            if self.her { " --her" } else { "" },
+            self.preset,
+            self.seed
+        );
+        for (k, v) in &self.overrides {
+            let v = v.to_string().replace('\'', r"'\''");
+            c.push_str(&format!(" --set '{k}={v}'"));
+        }
+        c
+    }
+
     /// The default run directory name `runs/<robot>__<env>__<algo>__<seed>`.
     pub fn run_name(&self) -> String {
         format!(
@@ -143,5 +163,39 @@ impl RunSettings {
             her,
             ..Self::new(&descriptor.robot, descriptor.env.as_str(), algo)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RunSettings;
+
+    #[test]
+    fn the_command_carries_every_override() {
+        let mut s = RunSettings::new("ur3", "e2", "sac");
+        s.her = true;
+        s.seed = 3;
+        assert_eq!(
+            s.command(),
+            "cargo run -p train --release -- --robot ur3 --env e2 --algo sac --her \
+             --preset paper-code --seed 3"
+        );
+        s.overrides
+            .insert("total_timesteps".into(), toml::Value::Integer(200_000));
+        s.overrides
+            .insert("target_entropy".into(), toml::Value::Float(-9.0));
+        s.overrides.insert(
+            "net_arch".into(),
+            toml::Value::Array(vec![toml::Value::Integer(64), toml::Value::Integer(64)]),
+        );
+        let c = s.command();
+        for set in [
+            " --set 'net_arch=[64, 64]'",
+            " --set 'target_entropy=-9.0'",
+            " --set 'total_timesteps=200000'",
+        ] {
+            assert!(c.contains(set), "{c} lacks{set}");
+        }
+        assert_eq!(c.matches(" --set ").count(), 3, "{c}");
     }
 }

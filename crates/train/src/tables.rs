@@ -110,6 +110,25 @@ struct Ours {
     eval1000: Option<Value>,
     interval: Option<Value>,
     seeds: Vec<(u64, Value)>,
+    /// A run that continued another (`200k`): the share of its log rows at the threshold over
+    /// its first [`BASE_STEPS`], the part the faithful recipe trains.
+    base_part: Option<f64>,
+}
+
+/// The faithful recipe's length: a continued run's log is also measured over its first this many
+/// steps.
+const BASE_STEPS: u64 = 100_000;
+
+/// The Tables 1–4 share over the first [`BASE_STEPS`] of a continued run's log.
+fn base_part(dir: &Path, meta: &Value) -> Option<f64> {
+    meta["recipe"]["sweep"]["continues"].as_str()?;
+    let env = meta["env"]["env"].as_str()?;
+    let rows = metrics::read_log(&dir.join("progress.csv")).ok()?;
+    let first: Vec<_> = rows
+        .into_iter()
+        .filter(|r| r.timesteps <= BASE_STEPS)
+        .collect();
+    Some(metrics::log_metrics(&first, metrics::threshold(env)).percentage_successful_targets)
 }
 
 fn read_ours(dir: &Path) -> Option<Ours> {
@@ -136,6 +155,7 @@ fn read_ours(dir: &Path) -> Option<Ours> {
         eval1000: some(&ev["random_targets_wide"]["metrics"]),
         interval: some(&ev["random_targets"]["interval95"]),
         seeds,
+        base_part: base_part(dir, &meta),
     })
 }
 
@@ -163,6 +183,12 @@ fn variants(pretrained: &Path, robot: &str, env: &str, algo: &str) -> Vec<(Strin
     }
     out.sort_by(|a, b| a.0.cmp(&b.0));
     out
+}
+
+/// The spread cell of a continued run's row: its first 100,000 steps.
+fn base_text(o: &Ours) -> String {
+    o.base_part
+        .map_or(String::new(), |p| format!("its first 100k steps: {p:.2}"))
 }
 
 /// Counts of the report.
@@ -233,7 +259,13 @@ pub fn render(pretrained: &Path, reference: Option<&Path>) -> Result<(String, Su
          successful targets; Tables 5–6: a lower success rate or a larger position error on the\n\
          paper's 100 targets). Where a second seed was trained, its figure follows in the\n\
          spread column. Rows labelled *beyond the paper* are recipes of our own, shipped beside the\n\
-         faithful policy in `pretrained/<robot>/<env>/<algo>-<variant>/`.\n"
+         faithful policy in `pretrained/<robot>/<env>/<algo>-<variant>/` (the recipe in the\n\
+         folder's README and in `pretrained/zoo.toml`). A longer run (`200k`) continues the\n\
+         paper's recipe from its 100,000th step, and its row covers the whole log: the spread\n\
+         column gives the share over its first 100,000 steps. That part is the faithful run's\n\
+         own where its run directory was at hand, else a re-training with the same seed: on\n\
+         another build (a later commit) or machine the same seed diverges from round-off within a few hundred\n\
+         steps and lands like another seed, so that figure may differ from the faithful row's.\n"
     )?;
     // Tables 1–2.
     for (table, env) in [(1, "e1"), (2, "e2")] {
@@ -285,7 +317,11 @@ pub fn render(pretrained: &Path, reference: Option<&Path>) -> Result<(String, Su
             for (v, vo) in variants(pretrained, "ur3", env, algo) {
                 let mut s = false;
                 let cells = log_cells(&vo.log, paper::log_row(env, algo, "ur3"), &mut s);
-                writeln!(md, "| {label}, *beyond the paper: `{v}`* | {cells} | | |")?;
+                let base = base_text(&vo);
+                writeln!(
+                    md,
+                    "| {label}, *beyond the paper: `{v}`* | {cells} | | {base} |"
+                )?;
             }
         }
         writeln!(md)?;
@@ -336,7 +372,11 @@ pub fn render(pretrained: &Path, reference: Option<&Path>) -> Result<(String, Su
             for (v, vo) in variants(pretrained, robot, env, algo) {
                 let mut s = false;
                 let cells = log_cells(&vo.log, paper::log_row(env, algo, robot), &mut s);
-                writeln!(md, "| {label}, *beyond the paper: `{v}`* | {cells} | |")?;
+                let base = base_text(&vo);
+                writeln!(
+                    md,
+                    "| {label}, *beyond the paper: `{v}`* | {cells} | {base} |"
+                )?;
             }
         }
         writeln!(md)?;
