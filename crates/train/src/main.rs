@@ -776,14 +776,22 @@ fn main() -> Result<()> {
             let out = out.unwrap_or_else(|| repo_root().join("docs/paper-tables.md"));
             train::run::write_atomic(&out, md.as_bytes())?;
             println!(
-                "wrote {} ({} of {} rows with a policy; short of the paper: {})",
+                "wrote {} ({} of {} rows with a policy; short of the paper with its recipe: {}; \
+                 beaten by a recipe of our own: {}; still short: {})",
                 out.display(),
                 summary.rows_filled,
                 summary.rows,
-                if summary.short.is_empty() {
+                summary.short.len(),
+                summary.closed.len(),
+                if summary.still_short().is_empty() {
                     "none".into()
                 } else {
-                    summary.short.join("; ")
+                    summary
+                        .still_short()
+                        .iter()
+                        .map(|s| s.as_str())
+                        .collect::<Vec<_>>()
+                        .join("; ")
                 }
             );
         }

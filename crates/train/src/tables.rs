@@ -200,6 +200,51 @@ pub struct Summary {
     pub rows: usize,
     /// Rows where ours falls short of the paper, by table and label.
     pub short: Vec<String>,
+    /// Of those, the rows where a recipe of our own does not (`Table 2 DDPG (`200k`)`).
+    pub closed: Vec<String>,
+}
+
+impl Summary {
+    /// The short rows that no recipe of our own closes.
+    pub fn still_short(&self) -> Vec<&String> {
+        self.short
+            .iter()
+            .filter(|s| !self.closed.iter().any(|c| c.starts_with(&format!("{s} ("))))
+            .collect()
+    }
+
+    fn close(&mut self, row: &str, variant: &str) {
+        if self.short.iter().any(|s| s == row)
+            && !self
+                .closed
+                .iter()
+                .any(|c| c.starts_with(&format!("{row} (")))
+        {
+            self.closed.push(format!("{row} (`{variant}`)"));
+        }
+    }
+
+    /// The report's summary paragraph.
+    fn markdown(&self) -> String {
+        let list = |v: &[&String]| {
+            if v.is_empty() {
+                "none".to_owned()
+            } else {
+                v.iter().map(|s| s.as_str()).collect::<Vec<_>>().join("; ")
+            }
+        };
+        let closed: Vec<&String> = self.closed.iter().collect();
+        format!(
+            "**Summary.** {} of {} rows have a policy. With the paper's recipe {} rows fall short \
+             of the paper; a recipe of our own beats the paper on {} of them: {}. Still short: {}.\n",
+            self.rows_filled,
+            self.rows,
+            self.short.len(),
+            closed.len(),
+            list(&closed),
+            list(&self.still_short()),
+        )
+    }
 }
 
 fn log_cells(o: &Option<Value>, p: Option<LogRowPrinted>, short: &mut bool) -> String {
@@ -317,6 +362,9 @@ pub fn render(pretrained: &Path, reference: Option<&Path>) -> Result<(String, Su
             for (v, vo) in variants(pretrained, "ur3", env, algo) {
                 let mut s = false;
                 let cells = log_cells(&vo.log, paper::log_row(env, algo, "ur3"), &mut s);
+                if vo.log.is_some() && !s {
+                    sum.close(&format!("Table {table} {label}"), &v);
+                }
                 let base = base_text(&vo);
                 writeln!(
                     md,
@@ -372,6 +420,9 @@ pub fn render(pretrained: &Path, reference: Option<&Path>) -> Result<(String, Su
             for (v, vo) in variants(pretrained, robot, env, algo) {
                 let mut s = false;
                 let cells = log_cells(&vo.log, paper::log_row(env, algo, robot), &mut s);
+                if vo.log.is_some() && !s {
+                    sum.close(&format!("Table {table} {label}"), &v);
+                }
                 let base = base_text(&vo);
                 writeln!(
                     md,
@@ -397,16 +448,17 @@ pub fn render(pretrained: &Path, reference: Option<&Path>) -> Result<(String, Su
             let mut rows = vec![(
                 label.to_owned(),
                 read_ours(&pretrained.join(robot).join(env).join(algo)),
-                true,
+                None,
             )];
             for (v, vo) in variants(pretrained, robot, env, algo) {
                 rows.push((
                     format!("{label}, *beyond the paper: `{v}`*"),
                     Some(vo),
-                    false,
+                    Some(v),
                 ));
             }
-            for (name, o, faithful) in rows {
+            for (name, o, variant) in rows {
+                let faithful = variant.is_none();
                 let m = o.as_ref().and_then(|o| o.eval100.clone());
                 let get = |k: &str| m.as_ref().and_then(|m| num(m, k));
                 let (sr, rew, len, ape) = (
@@ -429,6 +481,11 @@ pub fn render(pretrained: &Path, reference: Option<&Path>) -> Result<(String, Su
                     if short {
                         sum.short.push(format!("Table {table} {label}"));
                     }
+                } else if let Some(v) = &variant
+                    && m.is_some()
+                    && !short
+                {
+                    sum.close(&format!("Table {table} {label}"), v);
                 }
                 let wide = o.as_ref().and_then(|o| o.eval1000.clone());
                 let wide_text = wide.as_ref().map_or("–".into(), |w| {
@@ -536,12 +593,33 @@ pub fn render(pretrained: &Path, reference: Option<&Path>) -> Result<(String, Su
             writeln!(md)?;
         }
     }
+    // The summary goes after the introduction (its first paragraph break after the ▼ legend).
+    let at = md.find("\n## Table 1").unwrap_or(md.len());
+    md.insert_str(at, &format!("\n{}", sum.markdown()));
     Ok((md, sum))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_short_row_is_closed_only_by_a_variant_that_beats_the_paper() {
+        let mut sum = Summary {
+            short: vec!["Table 2 DDPG".into(), "Table 4 UR3".into()],
+            ..Summary::default()
+        };
+        sum.close("Table 2 DDPG", "200k");
+        sum.close("Table 2 DDPG", "lowent");
+        // A row that was not short is not "closed".
+        sum.close("Table 1 TD3", "200k");
+        assert_eq!(sum.closed, ["Table 2 DDPG (`200k`)"]);
+        assert_eq!(sum.still_short(), [&"Table 4 UR3".to_owned()]);
+        let md = sum.markdown();
+        assert!(md.contains("2 rows fall short"), "{md}");
+        assert!(md.contains("on 1 of them: Table 2 DDPG (`200k`)"), "{md}");
+        assert!(md.contains("Still short: Table 4 UR3."), "{md}");
+    }
 
     #[test]
     fn the_recipe_reproduces_the_papers_printed_tables_from_its_own_logs() {
