@@ -114,22 +114,39 @@ impl SessionSpec {
     /// The native command that trains the same run (`train` reads the same preset, overrides
     /// and seed, and gives the same actor bits on the same target).
     pub fn command(&self) -> String {
-        let mut c = format!(
-            "cargo run -p train --release -- --robot {} --env {} --algo {}{} --preset {} --seed {}",
-            self.env.robot,
-            self.env.env,
-            self.algo,
-            if self.her { " --her" } else { "" },
-            self.preset,
-            self.seed
-        );
-        for (k, v) in &self.overrides {
-            // TOML's own spelling (`[64, 64]`, `"future"`), quoted for the shell.
-            let v = v.to_string().replace('\'', r"'\''");
-            c.push_str(&format!(" --set '{k}={v}'"));
-        }
-        c
+        train_command(
+            &self.env.robot,
+            &self.env.env,
+            &self.algo,
+            self.her,
+            &self.preset,
+            self.seed,
+            &self.overrides,
+        )
     }
+}
+
+/// The native `train` command line for a run: robot, environment, algorithm (`--her`), preset,
+/// seed, and every override as `--set` in TOML's own spelling (`[64, 64]`, `"future"`), quoted
+/// for the shell.
+pub fn train_command(
+    robot: &str,
+    env: &dyn std::fmt::Display,
+    algo: &dyn std::fmt::Display,
+    her: bool,
+    preset: &str,
+    seed: u64,
+    overrides: &toml::Table,
+) -> String {
+    let mut c = format!(
+        "cargo run -p train --release -- --robot {robot} --env {env} --algo {algo}{} --preset {preset} --seed {seed}",
+        if her { " --her" } else { "" },
+    );
+    for (k, v) in overrides {
+        let v = v.to_string().replace('\'', r"'\''");
+        c.push_str(&format!(" --set '{k}={v}'"));
+    }
+    c
 }
 
 /// One point of the success-rate curve: the means over the last 100 episodes.

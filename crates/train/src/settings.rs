@@ -124,20 +124,15 @@ impl RunSettings {
     /// (`total_timesteps` included), in TOML's spelling, quoted for the shell. (Environment
     /// options other than the defaults have no flags: they are in the run's `run.toml`.)
     pub fn command(&self) -> String {
-        let mut c = format!(
-            "cargo run -p train --release -- --robot {} --env {} --algo {}{} --preset {} --seed {}",
-            self.robot,
-            self.env,
-            self.algo,
-            if self.her { " --her" } else { "" },
-            self.preset,
-            self.seed
-        );
-        for (k, v) in &self.overrides {
-            let v = v.to_string().replace('\'', r"'\''");
-            c.push_str(&format!(" --set '{k}={v}'"));
-        }
-        c
+        session::train_command(
+            &self.robot,
+            &self.env,
+            &self.algo,
+            self.her,
+            &self.preset,
+            self.seed,
+            &self.overrides,
+        )
     }
 
     /// The default run directory name `runs/<robot>__<env>__<algo>__<seed>`.
