@@ -185,10 +185,33 @@ fn variants(pretrained: &Path, robot: &str, env: &str, algo: &str) -> Vec<(Strin
     out
 }
 
-/// The spread cell of a continued run's row: its first 100,000 steps.
-fn base_text(o: &Ours) -> String {
-    o.base_part
-        .map_or(String::new(), |p| format!("its first 100k steps: {p:.2}"))
+/// The Tables 1–4 rows of a row's recipes of our own (`blank`: the empty cells between the
+/// figures and the spread column); one that beats the paper closes the row in `sum`. A continued
+/// run's spread cell gives its first [`BASE_STEPS`].
+fn log_variant_rows(
+    md: &mut String,
+    sum: &mut Summary,
+    variants: Vec<(String, Ours)>,
+    printed: Option<LogRowPrinted>,
+    row: &str,
+    label: &str,
+    blank: &str,
+) -> std::fmt::Result {
+    for (v, vo) in variants {
+        let mut short = false;
+        let cells = log_cells(&vo.log, printed, &mut short);
+        if vo.log.is_some() && !short {
+            sum.close(row, &v);
+        }
+        let base = vo.base_part.map_or(String::new(), |p| {
+            format!("its first {}k steps: {p:.2}", BASE_STEPS / 1000)
+        });
+        writeln!(
+            md,
+            "| {label}, *beyond the paper: `{v}`* | {cells} |{blank} {base} |"
+        )?;
+    }
+    Ok(())
 }
 
 /// Counts of the report.
@@ -200,7 +223,8 @@ pub struct Summary {
     pub rows: usize,
     /// Rows where ours falls short of the paper, by table and label.
     pub short: Vec<String>,
-    /// Of those, the rows where a recipe of our own does not (`Table 2 DDPG (`200k`)`).
+    /// Of those, the rows a recipe of our own beats, with the first that does
+    /// (`Table 2 DDPG (`200k`)`).
     pub closed: Vec<String>,
 }
 
@@ -359,18 +383,15 @@ pub fn render(pretrained: &Path, reference: Option<&Path>) -> Result<(String, Su
                 format!("{label} (not trained yet)")
             };
             writeln!(md, "| {name} | {cells} | {first} | {spread} |")?;
-            for (v, vo) in variants(pretrained, "ur3", env, algo) {
-                let mut s = false;
-                let cells = log_cells(&vo.log, paper::log_row(env, algo, "ur3"), &mut s);
-                if vo.log.is_some() && !s {
-                    sum.close(&format!("Table {table} {label}"), &v);
-                }
-                let base = base_text(&vo);
-                writeln!(
-                    md,
-                    "| {label}, *beyond the paper: `{v}`* | {cells} | | {base} |"
-                )?;
-            }
+            log_variant_rows(
+                &mut md,
+                &mut sum,
+                variants(pretrained, "ur3", env, algo),
+                paper::log_row(env, algo, "ur3"),
+                &format!("Table {table} {label}"),
+                label,
+                " |",
+            )?;
         }
         writeln!(md)?;
     }
@@ -417,18 +438,15 @@ pub fn render(pretrained: &Path, reference: Option<&Path>) -> Result<(String, Su
                 format!("{label} (not trained yet)")
             };
             writeln!(md, "| {name} | {cells} | {spread} |")?;
-            for (v, vo) in variants(pretrained, robot, env, algo) {
-                let mut s = false;
-                let cells = log_cells(&vo.log, paper::log_row(env, algo, robot), &mut s);
-                if vo.log.is_some() && !s {
-                    sum.close(&format!("Table {table} {label}"), &v);
-                }
-                let base = base_text(&vo);
-                writeln!(
-                    md,
-                    "| {label}, *beyond the paper: `{v}`* | {cells} | {base} |"
-                )?;
-            }
+            log_variant_rows(
+                &mut md,
+                &mut sum,
+                variants(pretrained, robot, env, algo),
+                paper::log_row(env, algo, robot),
+                &format!("Table {table} {label}"),
+                label,
+                "",
+            )?;
         }
         writeln!(md)?;
     }
