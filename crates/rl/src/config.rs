@@ -185,6 +185,11 @@ pub struct AlgoConfig {
     pub her: Option<HerConfig>,
     /// Adam learning rate of actor, critics and (SAC) the entropy coefficient.
     pub learning_rate: f64,
+    /// If set, the learning rate at the last step: it falls linearly from `learning_rate` at
+    /// step 0 to this at `total_timesteps` (SB3's linear schedule, a recipe of our own; the paper
+    /// keeps it constant, `None`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learning_rate_final: Option<f64>,
     /// Replay capacity in transitions.
     pub buffer_size: usize,
     /// Steps of uniformly random actions before learning starts.
@@ -238,6 +243,7 @@ pub struct AlgoConfig {
 #[serde(deny_unknown_fields)]
 struct Layer {
     learning_rate: Option<f64>,
+    learning_rate_final: Option<f64>,
     buffer_size: Option<usize>,
     learning_starts: Option<u64>,
     batch_size: Option<usize>,
@@ -273,7 +279,7 @@ macro_rules! merge {
 
 impl Layer {
     fn apply(&mut self, other: Layer) {
-        merge!(self, other; learning_rate, buffer_size, learning_starts, batch_size, tau, gamma,
+        merge!(self, other; learning_rate, learning_rate_final, buffer_size, learning_starts, batch_size, tau, gamma,
             train_freq, gradient_steps, action_noise_std, action_noise_final_std, net_arch, total_timesteps, adam_epsilon,
             action_l2, random_eps, obs_clip, policy_delay, target_policy_noise, target_noise_clip,
             n_critics, ent_coef, ent_coef_init, target_entropy, target_update_interval,
@@ -313,6 +319,17 @@ fn check(
 }
 
 impl AlgoConfig {
+    /// The learning rate of the training phase at `num_timesteps`: `learning_rate`, or, with
+    /// `learning_rate_final`, falling linearly from `learning_rate` at step 0 to that at
+    /// `total_timesteps` and held there after (SB3's `get_linear_fn`).
+    pub fn learning_rate_at(&self, num_timesteps: u64) -> f64 {
+        let Some(last) = self.learning_rate_final else {
+            return self.learning_rate;
+        };
+        let progress = (num_timesteps as f64 / self.total_timesteps.max(1) as f64).min(1.0);
+        self.learning_rate + (last - self.learning_rate) * progress
+    }
+
     /// Resolves a preset by name (one of [`PRESETS`]).
     ///
     /// # Errors
@@ -403,6 +420,7 @@ impl AlgoConfig {
             algo,
             her,
             learning_rate: need("learning_rate", l.learning_rate)?,
+            learning_rate_final: l.learning_rate_final,
             buffer_size: need("buffer_size", l.buffer_size)?,
             learning_starts: need("learning_starts", l.learning_starts)?,
             batch_size: need("batch_size", l.batch_size)?,
@@ -442,6 +460,14 @@ impl AlgoConfig {
             lr,
             "must be positive",
         )?;
+        if let Some(f) = self.learning_rate_final {
+            check(
+                "learning_rate_final",
+                f.is_finite() && f > 0.0,
+                f,
+                "must be positive",
+            )?;
+        }
         check(
             "batch_size",
             self.batch_size > 0,

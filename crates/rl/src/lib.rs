@@ -171,6 +171,23 @@ impl Agent {
         }
     }
 
+    /// Sets Adam's step size of every optimiser for the updates that follow (the trainer's
+    /// learning-rate schedule; the configuration's `learning_rate` until called).
+    pub fn set_learning_rate(&mut self, learning_rate: f64) {
+        match self {
+            Agent::Td3(a) => a.set_learning_rate(learning_rate),
+            Agent::Sac(a) => a.set_learning_rate(learning_rate),
+        }
+    }
+
+    /// Adam's step size of the next update.
+    pub fn learning_rate(&self) -> f64 {
+        match self {
+            Agent::Td3(a) => a.learning_rate(),
+            Agent::Sac(a) => a.learning_rate(),
+        }
+    }
+
     /// Gradient steps taken.
     pub fn n_updates(&self) -> u64 {
         match self {

@@ -31,6 +31,8 @@ pub struct Sac {
     pub(crate) ent_optimizer: ModuleOptimizer,
     pub(crate) actor_inference: GaussianActor,
     pub(crate) n_updates: u64,
+    /// Adam's step size now: `config.learning_rate`, or the trainer's schedule's value.
+    learning_rate: f64,
     target_entropy: f32,
     obs_dim: usize,
     action_dim: usize,
@@ -89,6 +91,7 @@ impl Sac {
             critic_optimizer: adam.clone().init(),
             ent_optimizer: adam.clone().init(),
             n_updates: 0,
+            learning_rate: config.learning_rate,
             // SB3's "auto": −dim(A).
             target_entropy: config.target_entropy.unwrap_or(-(action_dim as f32)),
             obs_dim,
@@ -166,7 +169,7 @@ impl Sac {
                 let grads = GradientsParams::from_grads(loss.backward(), &self.log_ent_coef);
                 self.log_ent_coef =
                     self.ent_optimizer
-                        .step(c.learning_rate, self.log_ent_coef.clone(), grads);
+                        .step(self.learning_rate, self.log_ent_coef.clone(), grads);
                 (alpha, Some(value))
             }
         };
@@ -201,7 +204,7 @@ impl Sac {
         // Taken, not cloned: the optimiser then owns the only reference and updates in place.
         self.critics =
             self.critic_optimizer
-                .step(c.learning_rate, std::mem::take(&mut self.critics), grads);
+                .step(self.learning_rate, std::mem::take(&mut self.critics), grads);
 
         // Actor: minimise α log π(a|s) − min_i Q_i(s, a), a ~ π(s) (with the updated critics,
         // held fixed: `no_grad` keeps their weight gradients out of the actor's backward pass).
@@ -219,7 +222,7 @@ impl Sac {
         let grads = GradientsParams::from_grads(actor_loss.backward(), &self.actor);
         self.actor = self
             .actor_optimizer
-            .step(c.learning_rate, self.actor.clone(), grads);
+            .step(self.learning_rate, self.actor.clone(), grads);
         self.actor_inference = self.actor.valid();
 
         self.n_updates += 1;
@@ -256,6 +259,16 @@ impl Sac {
     /// The target critics.
     pub fn critics_target(&self) -> &[Critic] {
         &self.critics_target
+    }
+
+    /// Sets Adam's step size for the updates that follow (a learning-rate schedule).
+    pub fn set_learning_rate(&mut self, learning_rate: f64) {
+        self.learning_rate = learning_rate;
+    }
+
+    /// Adam's step size of the next update.
+    pub fn learning_rate(&self) -> f64 {
+        self.learning_rate
     }
 
     /// Inputs and actions.

@@ -24,6 +24,8 @@ pub struct Td3 {
     /// The actor without autodiff, for acting (refreshed after each actor update).
     pub(crate) actor_inference: DeterministicActor,
     pub(crate) n_updates: u64,
+    /// Adam's step size now: `config.learning_rate`, or the trainer's schedule's value.
+    learning_rate: f64,
     obs_dim: usize,
     action_dim: usize,
     config: AlgoConfig,
@@ -71,6 +73,7 @@ impl Td3 {
             actor_optimizer: adam.clone().init(),
             critic_optimizer: adam.clone().init(),
             n_updates: 0,
+            learning_rate: config.learning_rate,
             obs_dim,
             action_dim,
             config: config.clone(),
@@ -141,7 +144,7 @@ impl Td3 {
         // Taken, not cloned: the optimiser then owns the only reference and updates in place.
         self.critics =
             self.critic_optimizer
-                .step(c.learning_rate, std::mem::take(&mut self.critics), grads);
+                .step(self.learning_rate, std::mem::take(&mut self.critics), grads);
 
         // Delayed policy update: the actor maximises Q_1(s, π(s)); then the targets move.
         self.n_updates += 1;
@@ -160,7 +163,7 @@ impl Td3 {
             let grads = GradientsParams::from_grads(actor_loss.backward(), &self.actor);
             self.actor = self
                 .actor_optimizer
-                .step(c.learning_rate, self.actor.clone(), grads);
+                .step(self.learning_rate, self.actor.clone(), grads);
             self.actor_inference = self.actor.valid();
             self.critics_target = soft::critics(
                 std::mem::take(&mut self.critics_target),
@@ -200,6 +203,16 @@ impl Td3 {
     /// The target critics.
     pub fn critics_target(&self) -> &[Critic] {
         &self.critics_target
+    }
+
+    /// Sets Adam's step size for the updates that follow (a learning-rate schedule).
+    pub fn set_learning_rate(&mut self, learning_rate: f64) {
+        self.learning_rate = learning_rate;
+    }
+
+    /// Adam's step size of the next update.
+    pub fn learning_rate(&self) -> f64 {
+        self.learning_rate
     }
 
     /// Inputs and actions.

@@ -276,6 +276,10 @@ impl<E: GoalEnv> Trainer<E> {
         if self.num_timesteps > self.config.learning_starts
             && self.num_timesteps.is_multiple_of(self.config.train_freq)
         {
+            if self.config.learning_rate_final.is_some() {
+                let lr = self.config.learning_rate_at(self.num_timesteps);
+                self.agent.set_learning_rate(lr);
+            }
             for _ in 0..self.config.gradient_steps {
                 let env = &self.env;
                 let reward = |observation: &[f32], achieved: &[f32], desired: &[f32]| {
@@ -400,11 +404,15 @@ mod tests {
     use crate::envs::PointReach;
 
     fn trainer(final_std: Option<f64>) -> Trainer<PointReach> {
+        with(final_std.map(|f| ("action_noise_final_std", f)))
+    }
+
+    fn with(key: Option<(&str, f64)>) -> Trainer<PointReach> {
         let mut o = Table::new();
         o.insert("total_timesteps".into(), Value::Integer(1000));
         o.insert("net_arch".into(), Value::Array(vec![Value::Integer(8)]));
-        if let Some(f) = final_std {
-            o.insert("action_noise_final_std".into(), Value::Float(f));
+        if let Some((k, f)) = key {
+            o.insert(k.into(), Value::Float(f));
         }
         let config = AlgoConfig::resolve(PAPER_CODE, Algo::Ddpg, false, &o).unwrap();
         Trainer::new(PointReach::new(), config, 1, &Device::flex().autodiff()).unwrap()
@@ -446,5 +454,41 @@ mod tests {
         let mut o = Table::new();
         o.insert("action_noise_final_std".into(), Value::Float(-0.1));
         assert!(AlgoConfig::resolve(PAPER_CODE, Algo::Td3, false, &o).is_err());
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn the_learning_rate_schedule_falls_linearly_and_reaches_the_optimisers() {
+        let constant = with(None);
+        for step in [0, 500, 1000, 5000] {
+            assert_eq!(constant.config().learning_rate_at(step), 1e-3);
+        }
+        let mut falling = with(Some(("learning_rate_final", 1e-4)));
+        let c = falling.config().clone();
+        let expected = [(0, 1e-3), (250, 7.75e-4), (500, 5.5e-4), (1000, 1e-4), (3000, 1e-4)];
+        for (step, lr) in expected {
+            let got = c.learning_rate_at(step);
+            assert!((got - lr).abs() < 1e-12, "step {step}: {got} against {lr}");
+        }
+        // Training sets the agent's step size from the schedule at each training phase; without
+        // a schedule it stays the configuration's.
+        let mut fixed = with(None);
+        for _ in 0..600 {
+            falling.step().unwrap();
+            fixed.step().unwrap();
+        }
+        let lr = falling.agent().learning_rate();
+        assert!((lr - c.learning_rate_at(600)).abs() < 1e-12, "{lr}");
+        assert_eq!(fixed.agent().learning_rate(), 1e-3);
+        // The run directory's resolved configuration carries it, and only when set.
+        assert!(!constant.config().to_toml().unwrap().contains("learning_rate_final"));
+        let text = c.to_toml().unwrap();
+        assert!(text.contains("learning_rate_final = 0.0001"), "{text}");
+        let back: AlgoConfig = toml::from_str(&text).unwrap();
+        assert_eq!(back, c);
+        for bad in [0.0, -1e-4, f64::NAN] {
+            let mut o = Table::new();
+            o.insert("learning_rate_final".into(), Value::Float(bad));
+            assert!(AlgoConfig::resolve(PAPER_CODE, Algo::Sac, false, &o).is_err(), "{bad}");
+        }
     }
 }

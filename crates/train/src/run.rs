@@ -544,7 +544,7 @@ pub fn train(settings: &RunSettings, dir: &Path, options: &TrainOptions) -> Resu
                         fps,
                         trainer.agent().n_updates(),
                         &last_losses,
-                        algo_config.learning_rate
+                        trainer.agent().learning_rate()
                     )
                 )
                 .with_context(|| format!("writing {}", log_path.display()))?;
