@@ -202,9 +202,11 @@ impl Sac {
         let critic_value = scalar(critic_loss.clone(), "critic")?;
         let grads = GradientsParams::from_grads(critic_loss.backward(), &self.critics);
         // Taken, not cloned: the optimiser then owns the only reference and updates in place.
-        self.critics =
-            self.critic_optimizer
-                .step(self.learning_rate, std::mem::take(&mut self.critics), grads);
+        self.critics = self.critic_optimizer.step(
+            self.learning_rate,
+            std::mem::take(&mut self.critics),
+            grads,
+        );
 
         // Actor: minimise α log π(a|s) − min_i Q_i(s, a), a ~ π(s) (with the updated critics,
         // held fixed: `no_grad` keeps their weight gradients out of the actor's backward pass).

@@ -142,9 +142,11 @@ impl Td3 {
         let critic_value = scalar(critic_loss.clone(), "critic")?;
         let grads = GradientsParams::from_grads(critic_loss.backward(), &self.critics);
         // Taken, not cloned: the optimiser then owns the only reference and updates in place.
-        self.critics =
-            self.critic_optimizer
-                .step(self.learning_rate, std::mem::take(&mut self.critics), grads);
+        self.critics = self.critic_optimizer.step(
+            self.learning_rate,
+            std::mem::take(&mut self.critics),
+            grads,
+        );
 
         // Delayed policy update: the actor maximises Q_1(s, π(s)); then the targets move.
         self.n_updates += 1;

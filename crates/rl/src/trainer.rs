@@ -464,7 +464,13 @@ mod tests {
         }
         let mut falling = with(Some(("learning_rate_final", 1e-4)));
         let c = falling.config().clone();
-        let expected = [(0, 1e-3), (250, 7.75e-4), (500, 5.5e-4), (1000, 1e-4), (3000, 1e-4)];
+        let expected = [
+            (0, 1e-3),
+            (250, 7.75e-4),
+            (500, 5.5e-4),
+            (1000, 1e-4),
+            (3000, 1e-4),
+        ];
         for (step, lr) in expected {
             let got = c.learning_rate_at(step);
             assert!((got - lr).abs() < 1e-12, "step {step}: {got} against {lr}");
@@ -480,7 +486,8 @@ mod tests {
         assert!((lr - c.learning_rate_at(600)).abs() < 1e-12, "{lr}");
         assert_eq!(fixed.agent().learning_rate(), 1e-3);
         // The run directory's resolved configuration carries it, and only when set.
-        assert!(!constant.config().to_toml().unwrap().contains("learning_rate_final"));
+        let constant_toml = constant.config().to_toml().unwrap();
+        assert!(!constant_toml.contains("learning_rate_final"));
         let text = c.to_toml().unwrap();
         assert!(text.contains("learning_rate_final = 0.0001"), "{text}");
         let back: AlgoConfig = toml::from_str(&text).unwrap();
@@ -488,7 +495,10 @@ mod tests {
         for bad in [0.0, -1e-4, f64::NAN] {
             let mut o = Table::new();
             o.insert("learning_rate_final".into(), Value::Float(bad));
-            assert!(AlgoConfig::resolve(PAPER_CODE, Algo::Sac, false, &o).is_err(), "{bad}");
+            assert!(
+                AlgoConfig::resolve(PAPER_CODE, Algo::Sac, false, &o).is_err(),
+                "{bad}"
+            );
         }
     }
 }
