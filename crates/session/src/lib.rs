@@ -112,10 +112,17 @@ impl SessionSpec {
     }
 
     /// The native command that trains the same run (`train` reads the same preset, overrides
-    /// and seed, and gives the same actor bits on the same target).
+    /// and seed, and gives the same actor bits on the same target). A robot that is not built
+    /// in is named by the URDF the download carries, `robot/robot.urdf` (run it from the
+    /// unpacked download's folder).
     pub fn command(&self) -> String {
+        let robot = if robots::builtin_files(&self.env.robot).is_some() {
+            RobotArg::Builtin(&self.env.robot)
+        } else {
+            RobotArg::Urdf("robot/robot.urdf")
+        };
         train_command(
-            &self.env.robot,
+            robot,
             &self.env.env,
             &self.algo,
             self.her,
@@ -126,11 +133,20 @@ impl SessionSpec {
     }
 }
 
+/// How a command line names the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RobotArg<'a> {
+    /// A built-in robot, by id: `--robot ur3`.
+    Builtin(&'a str),
+    /// A robot of your own, by the path of its URDF (its `reach.toml` beside it): `--urdf`.
+    Urdf(&'a str),
+}
+
 /// The native `train` command line for a run: robot, environment, algorithm (`--her`), preset,
 /// seed, and every override as `--set` in TOML's own spelling (`[64, 64]`, `"future"`), quoted
 /// for the shell.
 pub fn train_command(
-    robot: &str,
+    robot: RobotArg<'_>,
     env: &dyn std::fmt::Display,
     algo: &dyn std::fmt::Display,
     her: bool,
@@ -138,8 +154,12 @@ pub fn train_command(
     seed: u64,
     overrides: &toml::Table,
 ) -> String {
+    let robot = match robot {
+        RobotArg::Builtin(id) => format!("--robot {id}"),
+        RobotArg::Urdf(path) => format!("--urdf '{}'", path.replace('\'', r"'\''")),
+    };
     let mut c = format!(
-        "cargo run -p train --release -- --robot {robot} --env {env} --algo {algo}{} --preset {preset} --seed {seed}",
+        "cargo run -p train --release -- {robot} --env {env} --algo {algo}{} --preset {preset} --seed {seed}",
         if her { " --her" } else { "" },
     );
     for (k, v) in overrides {

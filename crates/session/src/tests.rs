@@ -243,3 +243,19 @@ const GOLDEN_WASM: [u64; 3] = [
     0x32d8_e444_1a74_dece,
     0x2eff_554d_fb4a_b9ce,
 ];
+
+#[wasm_bindgen_test(unsupported = test)]
+fn the_command_names_a_built_in_robot_by_id_and_one_of_your_own_by_its_urdf() {
+    let built_in = spec("total_timesteps = 5000");
+    assert_eq!(
+        built_in.command(),
+        "cargo run -p train --release -- --robot ur3 --env e1 --algo td3 --preset fast --seed 7 \
+         --set 'total_timesteps=5000'"
+    );
+    // A dropped robot: the download carries it as robot/robot.urdf beside robot/reach.toml.
+    let mut own = spec("");
+    own.env.robot = "my_arm".into();
+    let c = own.command();
+    assert!(c.contains(" --urdf 'robot/robot.urdf' --env e1 "), "{c}");
+    assert!(!c.contains("--robot"), "{c}");
+}

@@ -105,6 +105,32 @@ pub fn from_urdf(urdf_path: &Path, tip: Option<String>, quiet: bool) -> Result<C
     })
 }
 
+/// The URDF of the custom robot kept in `dir/robot/` (or `dir/../robot/`), as a command line
+/// names it: relative to the repository's root (where `cargo run -p train` runs) when it lies
+/// inside, else absolute. `None` for a built-in robot.
+///
+/// # Errors
+/// A folder whose files do not load.
+pub fn command_path(dir: &Path) -> Result<Option<String>> {
+    let Some(robot) = from_dir(dir)? else {
+        return Ok(None);
+    };
+    let folder = [Some(dir), dir.parent()]
+        .into_iter()
+        .flatten()
+        .map(|d| d.join(ROBOT_DIR))
+        .find(|f| f.join("reach.toml").is_file())
+        .context("the robot folder")?;
+    let urdf = folder.join(&robot.urdf_name);
+    let urdf = urdf.canonicalize().unwrap_or(urdf);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let shown = match root.canonicalize() {
+        Ok(root) => urdf.strip_prefix(&root).unwrap_or(&urdf).to_path_buf(),
+        Err(_) => urdf,
+    };
+    Ok(Some(shown.to_string_lossy().into_owned()))
+}
+
 /// The custom robot kept in `dir/robot/` (or in `dir/../robot/`, for a run's `model/`), if any.
 ///
 /// # Errors

@@ -106,7 +106,9 @@ pub fn export(
     let mut meta = policy.meta().clone();
     // The command from the run's settings (models written before it carried the overrides, a
     // longer `total_timesteps` among them, named only the defaults' command).
-    meta.recipe["command"] = record.settings.command().into();
+    // A robot of your own is named by the URDF exported beside the policy.
+    let urdf = custom::command_path(out)?;
+    meta.recipe["command"] = record.settings.command_with_urdf(urdf.as_deref()).into();
     meta.evaluation = serde_json::json!({
         "random_targets": {
             "episodes": episodes,

@@ -364,7 +364,7 @@ pub fn write_model(
             "timesteps": trainer.num_timesteps(),
             "hyperparameters": record.resolved,
             "reachlab_version": record.version,
-            "command": record.settings.command(),
+            "command": record.settings.command_with_urdf(crate::custom::command_path(dir)?.as_deref()),
         }),
         git_commit: record.git_commit.clone(),
         evaluation,

@@ -124,8 +124,18 @@ impl RunSettings {
     /// (`total_timesteps` included), in TOML's spelling, quoted for the shell. (Environment
     /// options other than the defaults have no flags: they are in the run's `run.toml`.)
     pub fn command(&self) -> String {
+        self.command_with_urdf(None)
+    }
+
+    /// [`RunSettings::command`], naming a robot of your own by the path of its URDF (`--urdf`,
+    /// its `reach.toml` beside it) where `urdf` is given.
+    pub fn command_with_urdf(&self, urdf: Option<&str>) -> String {
+        let robot = match urdf {
+            Some(path) => session::RobotArg::Urdf(path),
+            None => session::RobotArg::Builtin(&self.robot),
+        };
         session::train_command(
-            &self.robot,
+            robot,
             &self.env,
             &self.algo,
             self.her,

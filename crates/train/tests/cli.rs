@@ -373,3 +373,126 @@ fn compare_puts_the_planner_beside_the_policies() {
     let (ok, text) = run(&["compare", "--robot", "r2d2", "--episodes", "1"]);
     assert!(!ok && text.contains("r2d2"), "{text}");
 }
+
+/// Splits a command line the way a POSIX shell does for the quoting `train_command` writes:
+/// words separated by spaces, `'…'` quoted, `'\''` a quote inside one.
+fn shell_words(line: &str) -> Vec<String> {
+    let (mut words, mut word, mut quoted, mut any) = (Vec::new(), String::new(), false, false);
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\'' => {
+                quoted = !quoted;
+                any = true;
+            }
+            '\\' if !quoted => {
+                if let Some(n) = chars.next() {
+                    word.push(n);
+                }
+            }
+            ' ' if !quoted => {
+                if any || !word.is_empty() {
+                    words.push(std::mem::take(&mut word));
+                }
+                any = false;
+            }
+            c => word.push(c),
+        }
+    }
+    if any || !word.is_empty() {
+        words.push(word);
+    }
+    words
+}
+
+#[test]
+fn a_robot_of_your_own_trains_exports_and_its_recorded_command_reproduces_the_actor() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let urdf = root.join("tests/robots/planar3/planar3.urdf");
+    let (run_a, run_b, out) = (scratch("urdf-a"), scratch("urdf-b"), scratch("urdf-out"));
+    let (a, o) = (run_a.to_string_lossy(), out.to_string_lossy());
+    let (ok, text) = run(&[
+        "--urdf",
+        &urdf.to_string_lossy(),
+        "--env",
+        "e1",
+        "--algo",
+        "td3",
+        "--preset",
+        "fast",
+        "--total-timesteps",
+        "800",
+        "--run-dir",
+        &a,
+        "--quiet",
+    ]);
+    assert!(ok, "{text}");
+    assert!(
+        run_a.join("robot/reach.toml").is_file(),
+        "the run keeps its robot"
+    );
+    let (ok, text) = run(&["export", &a, "--out", &o, "--episodes", "3"]);
+    assert!(ok, "{text}");
+    for file in [
+        "robot/planar3.urdf",
+        "robot/reach.toml",
+        "policy.json",
+        "actor.bpk",
+    ] {
+        assert!(out.join(file).is_file(), "export: {file} missing");
+    }
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("policy.json")).expect("read"))
+            .expect("policy.json");
+    let command = meta["recipe"]["command"].as_str().expect("recipe.command");
+    let exported = out.join("robot/planar3.urdf").canonicalize().expect("path");
+    assert!(
+        command.contains(&format!("--urdf '{}'", exported.display()))
+            && !command.contains("--robot"),
+        "the command names the exported URDF, not a robot id: {command}"
+    );
+    // The command, run as written (from the exported URDF and its reach.toml), trains the same
+    // run: the same losses in every log row, the same greedy episodes. (The weights files differ
+    // in burn's random parameter ids.)
+    let words = shell_words(command);
+    let dashes = words
+        .iter()
+        .position(|w| w == "--")
+        .expect("cargo run -- …");
+    let b = run_b.to_string_lossy().into_owned();
+    let mut args: Vec<&str> = words[dashes + 1..].iter().map(String::as_str).collect();
+    args.extend(["--run-dir", &b, "--quiet"]);
+    let (ok, text) = run(&args);
+    assert!(ok, "{command}: {text}");
+    let log = |d: &Path| -> Vec<Vec<String>> {
+        let text = std::fs::read_to_string(d.join("progress.csv")).expect("progress.csv");
+        text.lines()
+            .map(|l| {
+                let cells: Vec<String> = l.split(',').map(str::to_owned).collect();
+                // Without time/time_elapsed and time/fps, the wall clock's.
+                [&cells[..2], &cells[4..]].concat()
+            })
+            .collect()
+    };
+    let (log_a, log_b) = (log(&run_a), log(&run_b));
+    assert!(
+        log_a.len() >= 3,
+        "a header and two rows at least: {log_a:?}"
+    );
+    assert_eq!(log_a, log_b, "{command} trains another run");
+    let eval = |d: &Path| run(&["eval", &d.to_string_lossy(), "--episodes", "5", "--json"]);
+    let (ok, eval_a) = eval(&run_a);
+    assert!(ok && eval_a.contains("success_rate"), "{eval_a}");
+    assert_eq!(eval_a, eval(&run_b).1, "the two actors act alike");
+    for d in [run_a, run_b, out] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn shell_words_undoes_the_commands_quoting() {
+    assert_eq!(
+        shell_words(r"a --set 'k=[1, 2]' --urdf '/x/it'\''s.urdf'"),
+        ["a", "--set", "k=[1, 2]", "--urdf", "/x/it's.urdf"]
+    );
+}
