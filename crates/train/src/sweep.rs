@@ -320,41 +320,167 @@ pub fn status(entry: &Entry, dirs: &SweepDirs) -> Status {
     }
 }
 
+/// Who holds a run directory's `.sweep-lock`: host, pid, and the process's start time where
+/// `/proc` gives one, so that a pid the system has since given to another process does not pass
+/// for the trainer. (A lock of the first format holds only a pid.)
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Holder {
+    host: String,
+    pid: u32,
+    start: Option<u64>,
+}
+
+/// Whether a lock's holder still runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Liveness {
+    Alive,
+    Dead,
+    /// Another host's process, or no `/proc` to look in: it may be running.
+    Unknown,
+}
+
+fn this_host() -> String {
+    fs::read_to_string("/proc/sys/kernel/hostname")
+        .ok()
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .map(|h| h.trim().to_owned())
+        .filter(|h| !h.is_empty())
+        .unwrap_or_else(|| "localhost".into())
+}
+
+/// The start time of process `pid` (clock ticks after boot, `/proc/<pid>/stat`'s 22nd field).
+fn process_start(pid: u32) -> Option<u64> {
+    let stat = fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The command name (field 2) is in parentheses and may hold spaces: count after it.
+    let after = &stat[stat.rfind(')')? + 1..];
+    after.split_whitespace().nth(19)?.parse().ok()
+}
+
+impl Holder {
+    fn me() -> Self {
+        let pid = std::process::id();
+        Self {
+            host: this_host(),
+            pid,
+            start: process_start(pid),
+        }
+    }
+
+    fn text(&self) -> String {
+        let start = self.start.map_or("-".into(), |s| s.to_string());
+        format!("{} {} {start}\n", self.host, self.pid)
+    }
+
+    fn parse(text: &str) -> Option<Self> {
+        let words: Vec<&str> = text.split_whitespace().collect();
+        match words[..] {
+            [pid] => Some(Self {
+                host: this_host(),
+                pid: pid.parse().ok()?,
+                start: None,
+            }),
+            [host, pid, start] => Some(Self {
+                host: host.to_owned(),
+                pid: pid.parse().ok()?,
+                start: start.parse().ok(),
+            }),
+            _ => None,
+        }
+    }
+
+    fn liveness(&self) -> Liveness {
+        if self.host != this_host() || !Path::new("/proc/self").exists() {
+            return Liveness::Unknown;
+        }
+        match (process_start(self.pid), self.start) {
+            (None, _) => Liveness::Dead,
+            (Some(now), Some(then)) if now != then => Liveness::Dead,
+            _ => Liveness::Alive,
+        }
+    }
+}
+
 /// A lock on a run directory, released on drop.
 struct Lock(PathBuf);
 
+/// Why a lock was not taken: the holder, as a message.
+struct Held(String);
+
 impl Lock {
-    fn take(dir: &Path) -> Result<Self> {
+    /// Takes the lock, or says who holds it. A lock whose holder has died (on this host) is
+    /// taken over; one held on another host, or where there is no `/proc` to tell, is not.
+    fn try_take(dir: &Path) -> Result<std::result::Result<Self, Held>> {
         fs::create_dir_all(dir)?;
         let path = dir.join(".sweep-lock");
-        let me = format!("{}\n", std::process::id());
+        let me = Holder::me();
+        // Written whole, then linked into place: the lock never exists without its holder
+        // (a link fails where the name exists, on NFS too).
+        let tmp = dir.join(format!(".sweep-lock.{}.tmp", me.pid));
+        fs::write(&tmp, me.text())?;
+        let taken = Self::link(&tmp, &path, dir);
+        let _ = fs::remove_file(&tmp);
+        taken
+    }
+
+    fn link(tmp: &Path, path: &Path, dir: &Path) -> Result<std::result::Result<Self, Held>> {
         for _ in 0..2 {
-            match fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(&path)
-            {
-                Ok(mut f) => {
-                    use std::io::Write as _;
-                    f.write_all(me.as_bytes())?;
-                    return Ok(Self(path));
-                }
+            match fs::hard_link(tmp, path) {
+                Ok(()) => return Ok(Ok(Self(path.to_path_buf()))),
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let pid = fs::read_to_string(&path).unwrap_or_default();
-                    let pid = pid.trim();
-                    if !pid.is_empty() && Path::new("/proc").join(pid).exists() {
-                        bail!(
-                            "{} is being trained by process {pid}; not starting it twice",
-                            dir.display()
-                        );
+                    let text = fs::read_to_string(path).unwrap_or_default();
+                    if let Some(h) = Holder::parse(&text) {
+                        let why = match h.liveness() {
+                            Liveness::Dead => None,
+                            Liveness::Alive => Some(format!(
+                                "{} is being trained by process {}",
+                                dir.display(),
+                                h.pid
+                            )),
+                            Liveness::Unknown => Some(format!(
+                                "{} is locked by process {} on {} (remove {} if it no longer runs)",
+                                dir.display(),
+                                h.pid,
+                                h.host,
+                                path.display()
+                            )),
+                        };
+                        if let Some(why) = why {
+                            return Ok(Err(Held(why)));
+                        }
                     }
-                    // A lock left by a process that died: take the run over.
-                    fs::remove_file(&path)?;
+                    // A lock left by a process that died (or an unreadable one): take it over.
+                    fs::remove_file(path)?;
                 }
                 Err(e) => return Err(e.into()),
             }
         }
         bail!("cannot lock {}", dir.display())
+    }
+
+    /// Takes the lock, or fails naming its holder.
+    fn take(dir: &Path) -> Result<Self> {
+        match Self::try_take(dir)? {
+            Ok(lock) => Ok(lock),
+            Err(Held(why)) => bail!("{why}; not starting it twice"),
+        }
+    }
+
+    /// Takes the lock, waiting (polling every `poll`) while another process holds it: two
+    /// continuations of one base, on one machine or two nodes of a cluster, train it once.
+    fn wait(dir: &Path, poll: std::time::Duration, quiet: bool) -> Result<Self> {
+        let mut told = false;
+        loop {
+            match Self::try_take(dir)? {
+                Ok(lock) => return Ok(lock),
+                Err(Held(why)) => {
+                    if !quiet && !told {
+                        println!("{why}: waiting for it");
+                        told = true;
+                    }
+                    std::thread::sleep(poll);
+                }
+            }
+        }
     }
 }
 
@@ -424,20 +550,23 @@ pub fn run_index(manifest: &Manifest, index: usize, dirs: &SweepDirs, quiet: boo
                 .iter()
                 .find(|b| &b.run_name() == from)
                 .with_context(|| format!("run {index}: no entry `{from}` to continue"))?;
-            let _base_lock = Lock::take(&base_dir)?;
-            let resume = base_dir.join("latest").is_file();
-            println!("run {index}: first training {from}, which it continues");
-            crate::run::train(
-                &base.settings,
-                &base_dir,
-                &TrainOptions {
-                    resume,
-                    force: !resume && base_dir.join("run.toml").is_file(),
-                    checkpoint_every: 10_000,
-                    quiet,
-                    robot: None,
-                },
-            )?;
+            let _base_lock = Lock::wait(&base_dir, std::time::Duration::from_secs(10), quiet)?;
+            // (Another entry's task may have trained it while this one waited.)
+            if !base_dir.join("summary.json").is_file() {
+                let resume = base_dir.join("latest").is_file();
+                println!("run {index}: first training {from}, which it continues");
+                crate::run::train(
+                    &base.settings,
+                    &base_dir,
+                    &TrainOptions {
+                        resume,
+                        force: !resume && base_dir.join("run.toml").is_file(),
+                        checkpoint_every: 10_000,
+                        quiet,
+                        robot: None,
+                    },
+                )?;
+            }
         }
         continue_from(&base_dir, &dir)?;
     }

@@ -131,3 +131,94 @@ fn the_slurm_script_is_an_array_over_the_entries() {
     assert!(s.contains("--index \"$SLURM_ARRAY_TASK_ID\""));
     assert!(s.contains("--pretrained-dir '/tmp/p q'"), "{s}");
 }
+
+fn lock_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("reachlab-lock-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn held(dir: &Path) -> Option<String> {
+    match Lock::try_take(dir).unwrap() {
+        Ok(_) => None,
+        Err(Held(why)) => Some(why),
+    }
+}
+
+#[test]
+fn a_lock_holds_its_run_and_is_released_on_drop() {
+    let dir = lock_dir("hold");
+    let lock = Lock::take(&dir).unwrap();
+    let text = fs::read_to_string(dir.join(".sweep-lock")).unwrap();
+    assert_eq!(Holder::parse(&text), Some(Holder::me()), "{text}");
+    let why = held(&dir).expect("a second process is refused");
+    assert!(why.contains("being trained by process"), "{why}");
+    assert!(Lock::take(&dir).is_err());
+    drop(lock);
+    assert!(!dir.join(".sweep-lock").exists());
+    assert!(held(&dir).is_none(), "free again");
+    // No temporary file is left behind.
+    let left: Vec<_> = fs::read_dir(&dir).unwrap().flatten().collect();
+    assert!(left.is_empty(), "{left:?}");
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_dead_holder_or_a_reused_pid_loses_the_lock_and_another_host_keeps_it() {
+    let dir = lock_dir("stale");
+    let lock = dir.join(".sweep-lock");
+    let me = Holder::me();
+    assert!(me.start.is_some(), "Linux gives a start time");
+    // A pid that no process has (above Linux's largest pid_max).
+    let dead = Holder {
+        pid: 4_194_305,
+        ..me.clone()
+    };
+    // This process's pid with another start time: the pid was given to another process.
+    let reused = Holder {
+        start: me.start.map(|s| s + 1),
+        ..me.clone()
+    };
+    for (name, text) in [
+        ("dead", dead.text()),
+        ("reused", reused.text()),
+        ("old format, dead", "4194305\n".to_owned()),
+        ("empty", String::new()),
+    ] {
+        fs::write(&lock, text).unwrap();
+        assert!(held(&dir).is_none(), "{name}: should be taken over");
+        assert!(!lock.exists(), "{name}: released after the test's take");
+    }
+    // The first format, a live pid: held.
+    fs::write(&lock, format!("{}\n", me.pid)).unwrap();
+    assert!(held(&dir).is_some());
+    // Another node of a cluster: its pid cannot be looked up here, so the lock holds, and the
+    // message says how to clear it.
+    let elsewhere = Holder {
+        host: "node-7".into(),
+        ..dead
+    };
+    fs::write(&lock, elsewhere.text()).unwrap();
+    let why = held(&dir).expect("held");
+    assert!(why.contains("on node-7") && why.contains("remove"), "{why}");
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn waiting_for_a_lock_takes_it_once_the_holder_lets_go() {
+    let dir = lock_dir("wait");
+    let first = Lock::take(&dir).unwrap();
+    let release = std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        drop(first);
+    });
+    let t = Instant::now();
+    let second = Lock::wait(&dir, std::time::Duration::from_millis(20), true).unwrap();
+    assert!(t.elapsed() >= std::time::Duration::from_millis(250));
+    release.join().unwrap();
+    assert!(held(&dir).is_some(), "now the waiter holds it");
+    drop(second);
+    let _ = fs::remove_dir_all(&dir);
+}
