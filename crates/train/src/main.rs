@@ -202,6 +202,10 @@ enum Command {
         /// Print where every entry stands and write the aggregate.
         #[arg(long)]
         status: bool,
+        /// Rewrite the manifest's provenance into every shipped folder there is (`policy.json`'s
+        /// `recipe.sweep`, the README's zoo section), as an export would, training nothing.
+        #[arg(long)]
+        provenance: bool,
         /// Run directories (default runs/zoo).
         #[arg(long)]
         runs_dir: Option<PathBuf>,
@@ -372,12 +376,29 @@ fn sweep(
     index: Option<usize>,
     slurm: bool,
     max_parallel: usize,
-    status: bool,
+    (status, provenance): (bool, bool),
     dirs: SweepDirs,
     quiet: bool,
 ) -> Result<()> {
     let manifest_path = absolute(manifest_path.to_path_buf())?;
     let manifest = Manifest::read(&manifest_path)?;
+    if provenance {
+        let mut n = 0;
+        // Only folders the entry did train (its algorithm, preset, seed and steps).
+        for e in manifest
+            .entries
+            .iter()
+            .filter(|e| e.role == sweep::Role::Ship)
+        {
+            let dir = e.policy_dir(&dirs.pretrained);
+            if sweep::status(e, &dirs) == sweep::Status::Done {
+                sweep::record_sweep(&dir, e)?;
+                n += 1;
+            }
+        }
+        println!("rewrote the provenance of {n} shipped folders");
+        return Ok(());
+    }
     if status {
         for r in sweep::report(&manifest, &dirs) {
             println!(
@@ -638,6 +659,7 @@ fn main() -> Result<()> {
             slurm,
             max_parallel,
             status,
+            provenance,
             runs_dir,
             pretrained_dir,
             quiet,
@@ -647,7 +669,7 @@ fn main() -> Result<()> {
             index,
             slurm,
             max_parallel,
-            status,
+            (status, provenance),
             SweepDirs {
                 runs: absolute(runs_dir.unwrap_or_else(|| repo_root().join("runs/zoo")))?,
                 pretrained: absolute(

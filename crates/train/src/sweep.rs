@@ -621,7 +621,78 @@ pub fn run_index(manifest: &Manifest, index: usize, dirs: &SweepDirs, quiet: boo
 
 /// Records in an exported `policy.json` which sweep entry made it (the command that reproduces
 /// it, a continued run's base included).
-fn record_sweep(out: &Path, entry: &Entry) -> Result<()> {
+/// The heading of a shipped folder's README section that [`readme_section`] writes.
+pub const README_SECTION: &str = "## In the zoo";
+
+/// `200000` as `200,000`.
+fn thousands(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// The README section of a shipped entry's folder: its manifest entry and the command that
+/// trains it again, and for a recipe of our own what it changes and where the faithful one is.
+pub fn readme_section(entry: &Entry) -> String {
+    let i = entry.index;
+    let mut s = format!(
+        "{README_SECTION}\n\nEntry {i} of [`pretrained/zoo.toml`](../../../zoo.toml): \
+         `cargo run -p train --release -- sweep pretrained/zoo.toml --index {i}` trains and exports \
+         it again.\n"
+    );
+    if let Some(v) = &entry.variant {
+        let what = match (&entry.note, &entry.from) {
+            (Some(note), _) => note.clone(),
+            (None, Some(_)) => format!(
+                "the paper's recipe trained on to {} steps",
+                thousands(entry.steps)
+            ),
+            (None, None) => format!("{} steps", thousands(entry.steps)),
+        };
+        let faithful = entry.settings.algo_name();
+        s.push_str(&format!(
+            "\n**A recipe of our own, beyond the paper** (`{v}`): {what}. The paper's recipe for \
+             this row is in [`../{faithful}/`](../{faithful}/); \
+             [`docs/paper-tables.md`](../../../../docs/paper-tables.md) puts both beside the paper.\n"
+        ));
+    }
+    if let Some(from) = &entry.from {
+        s.push_str(&format!(
+            "\nIt continues run `{from}` from its last checkpoint: its log holds that run's rows \
+             first.\n"
+        ));
+    }
+    s
+}
+
+/// `README.md` with its zoo section replaced by `section` (appended where it has none).
+fn with_section(readme: &str, section: &str) -> String {
+    let head = readme
+        .split(&format!("\n{README_SECTION}\n"))
+        .next()
+        .unwrap_or(readme);
+    format!("{}\n\n{section}", head.trim_end())
+}
+
+/// Writes the zoo's provenance into an exported folder: `recipe.sweep` in `policy.json` and the
+/// README's zoo section.
+///
+/// # Errors
+/// An unreadable or unwritable folder.
+pub fn record_sweep(out: &Path, entry: &Entry) -> Result<()> {
+    let readme = out.join("README.md");
+    let text =
+        fs::read_to_string(&readme).with_context(|| format!("reading {}", readme.display()))?;
+    write_atomic(
+        &readme,
+        with_section(&text, &readme_section(entry)).as_bytes(),
+    )?;
     let path = out.join("policy.json");
     let mut meta: serde_json::Value = serde_json::from_str(&fs::read_to_string(&path)?)?;
     meta["recipe"]["sweep"] = serde_json::json!({

@@ -222,3 +222,65 @@ fn waiting_for_a_lock_takes_it_once_the_holder_lets_go() {
     drop(second);
     let _ = fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_readme_section_is_replaced_not_repeated() {
+    let m = Manifest::parse(TWO).unwrap();
+    let variant = &m.entries[2];
+    let section = readme_section(variant);
+    assert!(
+        section.starts_with(README_SECTION)
+            && section.contains("--index 2")
+            && section.contains("beyond the paper** (`lr3e-4`)")
+            && section.contains("[`../td3/`](../td3/)"),
+        "{section}"
+    );
+    assert!(!readme_section(&m.entries[0]).contains("beyond the paper"));
+    let once = with_section("# ur3 E1 TD3\n\nfigures\n", &section);
+    assert_eq!(with_section(&once, &section), once);
+    assert_eq!(once.matches(README_SECTION).count(), 1);
+    assert_eq!(thousands(200_000), "200,000");
+    assert_eq!(thousands(999), "999");
+    assert_eq!(thousands(1_000), "1,000");
+}
+
+/// Every shipped folder of the zoo carries its entry's provenance as the sweep writes it: a
+/// recipe of our own says so in its README, beside the command that trains it again.
+#[test]
+fn every_shipped_folder_carries_its_manifest_entry() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let manifest = Manifest::read(&root.join("pretrained/zoo.toml")).unwrap();
+    let dirs = SweepDirs {
+        runs: root.join("runs/zoo"),
+        pretrained: root.join("pretrained"),
+    };
+    let mut checked = 0;
+    for e in manifest.entries.iter().filter(|e| e.role == Role::Ship) {
+        if status(e, &dirs) != Status::Done {
+            continue;
+        }
+        let dir = e.policy_dir(&dirs.pretrained);
+        let readme = fs::read_to_string(dir.join("README.md")).unwrap();
+        assert!(
+            readme.ends_with(&readme_section(e)),
+            "{}: README.md lacks its zoo section (train sweep pretrained/zoo.toml --provenance)",
+            dir.display()
+        );
+        let meta: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(dir.join("policy.json")).unwrap()).unwrap();
+        assert_eq!(
+            meta["recipe"]["sweep"]["index"],
+            e.index,
+            "{}",
+            dir.display()
+        );
+        assert_eq!(
+            meta["recipe"]["sweep"]["note"],
+            serde_json::json!(e.note),
+            "{}",
+            dir.display()
+        );
+        checked += 1;
+    }
+    assert!(checked >= 40, "{checked} shipped folders");
+}
