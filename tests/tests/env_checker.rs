@@ -296,3 +296,52 @@ fn options_beyond_the_paper_behave() {
     let ratio = b.obs.observation[3] / a.obs.observation[3];
     assert!((ratio - 0.009_850_6 / 0.225).abs() < 1e-3, "{ratio}");
 }
+
+#[wasm_bindgen_test(unsupported = test)]
+fn a_failure_penalty_charges_the_failed_step_and_nothing_else() {
+    // The same commands in the paper's E2 and in E2 with a failure penalty: the same episode,
+    // the same rewards, but for the failed step's, which costs exactly the penalty more.
+    let mut paper = ReachEnv::builtin("ur3", ReachConfig::paper(EnvId::E2)).expect("env");
+    let penalised_config = ReachConfig {
+        failure_penalty: Some(1.0),
+        ..ReachConfig::paper(EnvId::E2)
+    };
+    let mut penalised = ReachEnv::builtin("ur3", penalised_config).expect("env");
+    assert_eq!(paper.spec().failure_penalty, 0.0);
+    assert_eq!(penalised.spec().failure_penalty, 1.0);
+    paper.reset(Some(0)).expect("reset");
+    penalised.reset(Some(0)).expect("reset");
+    let mut failed = None;
+    for _ in 0..20 {
+        let p = paper.achieved();
+        let o = paper.obstacle().expect("obstacle").centre;
+        let a: [f32; 3] = core::array::from_fn(|i| ((o[i] as f32 - p[i]) / 0.04).clamp(-1.0, 1.0));
+        let (x, y) = (
+            paper.step(&a).expect("step"),
+            penalised.step(&a).expect("step"),
+        );
+        assert_eq!(x.obs, y.obs);
+        assert_eq!((x.terminated, x.truncated), (y.terminated, y.truncated));
+        assert_eq!(x.info.cause, y.info.cause);
+        // `compute_reward` with the step's info charges the same.
+        let relabelled = penalised
+            .compute_reward(&y.obs.achieved_goal, &y.obs.desired_goal, Some(&y.info))
+            .expect("reward");
+        assert_eq!(relabelled, y.reward);
+        if x.done() {
+            failed = Some((x, y));
+            break;
+        }
+        assert_eq!(x.reward, y.reward);
+    }
+    let (x, y) = failed.expect("the obstacle is reached");
+    assert!(
+        matches!(
+            x.info.cause,
+            Some(Cause::ObstacleCollision | Cause::SelfCollision)
+        ),
+        "{:?}",
+        x.info.cause
+    );
+    assert_eq!(y.reward, x.reward - 1.0);
+}

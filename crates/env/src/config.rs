@@ -26,6 +26,11 @@ pub struct ReachConfig {
     pub keep_state_on_rejection: bool,
     /// Episode length limit; `None` uses the reach spec's (100).
     pub max_episode_steps: Option<u32>,
+    /// Subtracted from the reward of a step that fails (a collision, an IK failure, a command
+    /// outside the search box); `None` uses the reach spec's (0 in the paper's E1 and E2, 1 in
+    /// E3). A training recipe: the failed step still truncates the episode, so the Tables 5–6
+    /// figures, which count only episodes that reach their target, are measured as in E2.
+    pub failure_penalty: Option<f32>,
 }
 
 impl ReachConfig {
@@ -40,6 +45,7 @@ impl ReachConfig {
             swept_collision_check: false,
             keep_state_on_rejection: false,
             max_episode_steps: None,
+            failure_penalty: None,
         }
     }
 

@@ -25,6 +25,10 @@ pub struct EnvOptions {
     pub keep_state_on_rejection: bool,
     /// Episode length (default: the reach spec's, 100).
     pub max_episode_steps: Option<u32>,
+    /// Reward subtracted at a failed step (default: the reach spec's; 0 in the paper's E1 and
+    /// E2). Written only when set, so the paper's descriptions read as before.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure_penalty: Option<f32>,
 }
 
 impl Default for EnvOptions {
@@ -44,6 +48,7 @@ impl EnvOptions {
             swept_collision_check: config.swept_collision_check,
             keep_state_on_rejection: config.keep_state_on_rejection,
             max_episode_steps: config.max_episode_steps,
+            failure_penalty: config.failure_penalty,
         }
     }
 
@@ -68,6 +73,15 @@ impl EnvOptions {
                 reason: "must be 1 to 10000 (MAX_EPISODE_STEPS)",
             });
         }
+        if self
+            .failure_penalty
+            .is_some_and(|p| !(p.is_finite() && p >= 0.0))
+        {
+            return Err(EnvError::InvalidConfig {
+                field: "failure_penalty",
+                reason: "must be finite and not negative",
+            });
+        }
         let mut config = ReachConfig::paper(env);
         config.action_step_factor = self.action_step_factor;
         config.profile = self.profile;
@@ -75,6 +89,7 @@ impl EnvOptions {
         config.swept_collision_check = self.swept_collision_check;
         config.keep_state_on_rejection = self.keep_state_on_rejection;
         config.max_episode_steps = self.max_episode_steps;
+        config.failure_penalty = self.failure_penalty;
         Ok(config)
     }
 }
@@ -228,6 +243,28 @@ mod tests {
         }
         zero.options.max_episode_steps = Some(MAX_EPISODE_STEPS);
         assert!(zero.build().is_ok());
+        for bad in [-0.5, f32::NAN, f32::INFINITY] {
+            zero.options.failure_penalty = Some(bad);
+            assert!(matches!(
+                zero.build(),
+                Err(EnvError::InvalidConfig {
+                    field: "failure_penalty",
+                    ..
+                })
+            ));
+        }
+        zero.options.failure_penalty = Some(1.0);
+        let penalised = zero.build().unwrap();
+        assert_eq!(penalised.spec().failure_penalty, 1.0);
+        assert_eq!(penalised.descriptor(), zero);
+        assert_eq!(
+            EnvDescriptor::from_json(&zero.to_json()).unwrap(),
+            zero,
+            "it travels in policy.json"
+        );
+        // Unset, it is not written: the paper's descriptions keep their exact keys.
+        let paper = EnvDescriptor::paper("ur3", EnvId::E2).to_json();
+        assert!(paper["options"].get("failure_penalty").is_none(), "{paper}");
         let other = robots::builtin("abb_irb_120").unwrap();
         assert!(matches!(
             EnvDescriptor::paper("ur3", EnvId::E1).build_with(other),

@@ -26,7 +26,7 @@ impl ReachEnv {
     /// # Errors
     /// The spec lacks the environment, the colliders are unsupported, or a setting is unusable.
     pub fn new(package: RobotPackage, mut config: ReachConfig) -> Result<Self, EnvError> {
-        let spec = package.spec.env(config.env)?.clone();
+        let mut spec = package.spec.env(config.env)?.clone();
         // A random obstacle comes with swept checks (documented clamp): a step must not jump
         // through it between two trajectory samples.
         if spec.random_obstacle.is_some() {
@@ -51,6 +51,16 @@ impl ReachEnv {
                 field: "max_episode_steps",
                 reason: "must be 1 to 10000 (MAX_EPISODE_STEPS)",
             });
+        }
+        if let Some(penalty) = config.failure_penalty {
+            if !(penalty.is_finite() && penalty >= 0.0) {
+                return Err(EnvError::InvalidConfig {
+                    field: "failure_penalty",
+                    reason: "must be finite and not negative",
+                });
+            }
+            // The configured penalty replaces the spec's ([`ReachEnv::spec`] reports it).
+            spec.failure_penalty = f64::from(penalty);
         }
         let task = ReachTask::new(&spec, config.action_step_factor, max_steps);
         Ok(Self {

@@ -156,6 +156,50 @@ pub fn evaluate(
     Ok((policy_metrics(&out), out))
 }
 
+/// A failed evaluation episode, replayed to tell how it failed: what a short Table 5–6 row needs
+/// to be understood (a collision near the obstacle, a target the policy never closes on, …).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Failure {
+    /// The episode's seed.
+    pub seed: u64,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Steps.
+    pub length: u32,
+    /// Final distance to the target (m).
+    pub position_error: f64,
+    /// The target.
+    pub target: Vec<f32>,
+    /// The smallest clearance to the obstacle along the episode (m; `None` without one).
+    pub min_clearance: Option<f64>,
+}
+
+/// Replays the episodes of [`evaluate`] that did not reach their target, from their seeds, and
+/// reports how each ended.
+///
+/// # Errors
+/// An environment or policy failure.
+pub fn failures(
+    policy: &Policy,
+    env: &mut ReachEnv,
+    episodes: &[EvalEpisode],
+) -> Result<Vec<Failure>, EvalError> {
+    let mut out = Vec::new();
+    for e in episodes.iter().filter(|e| !e.success) {
+        let (obs, _) = env.reset(Some(e.seed))?;
+        let r = rollout(policy, env)?;
+        out.push(Failure {
+            seed: e.seed,
+            outcome: r.outcome,
+            length: r.steps.len() as u32,
+            position_error: f64::from(r.position_error),
+            target: obs.desired_goal,
+            min_clearance: r.min_clearance(),
+        });
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -183,6 +227,31 @@ mod tests {
             assert_eq!(r.path().len(), r.steps.len() + 1);
         }
         assert!(m.success_rate >= 5.0 / 6.0, "{m:?}");
+    }
+
+    #[wasm_bindgen_test(unsupported = test)]
+    fn failures_replay_exactly_the_failed_episodes() {
+        let (policy, mut env) = e1();
+        let (_, all) = evaluate(&policy, &mut env, 6, 1000).unwrap();
+        let mut episodes: Vec<EvalEpisode> = all.into_iter().filter(|e| e.success).collect();
+        assert!(episodes.len() >= 4, "{episodes:?}");
+        assert!(failures(&policy, &mut env, &episodes).unwrap().is_empty());
+        // Mark two episodes failed: their replays are the same episodes, with the outcome the
+        // environment gave (these reached their targets) and their own targets.
+        episodes[1].success = false;
+        episodes[3].success = false;
+        let replayed = failures(&policy, &mut env, &episodes).unwrap();
+        assert_eq!(replayed.len(), 2);
+        for (f, e) in replayed.iter().zip([episodes[1], episodes[3]]) {
+            assert_eq!(f.seed, e.seed);
+            assert_eq!(f.length, e.length);
+            assert_eq!(f.position_error, e.position_error);
+            assert_eq!(f.outcome, Outcome::Reached);
+            assert_eq!(f.min_clearance, None, "E1 has no obstacle");
+            let (obs, _) = env.reset(Some(e.seed)).unwrap();
+            assert_eq!(f.target, obs.desired_goal);
+        }
+        assert_ne!(replayed[0].target, replayed[1].target);
     }
 
     #[wasm_bindgen_test(unsupported = test)]

@@ -142,6 +142,12 @@ pub enum RobotArg<'a> {
     Urdf(&'a str),
 }
 
+/// `text` single-quoted for a POSIX shell (a quote inside becomes `'\''`), as the commands
+/// this crate writes quote their values.
+pub fn shell_quote(text: &str) -> String {
+    format!("'{}'", text.replace('\'', r"'\''"))
+}
+
 /// The native `train` command line for a run: robot, environment, algorithm (`--her`), preset,
 /// seed, and every override as `--set` in TOML's own spelling (`[64, 64]`, `"future"`), quoted
 /// for the shell.
@@ -156,15 +162,14 @@ pub fn train_command(
 ) -> String {
     let robot = match robot {
         RobotArg::Builtin(id) => format!("--robot {id}"),
-        RobotArg::Urdf(path) => format!("--urdf '{}'", path.replace('\'', r"'\''")),
+        RobotArg::Urdf(path) => format!("--urdf {}", shell_quote(path)),
     };
     let mut c = format!(
         "cargo run -p train --release -- {robot} --env {env} --algo {algo}{} --preset {preset} --seed {seed}",
         if her { " --her" } else { "" },
     );
     for (k, v) in overrides {
-        let v = v.to_string().replace('\'', r"'\''");
-        c.push_str(&format!(" --set '{k}={v}'"));
+        c.push_str(&format!(" --set {}", shell_quote(&format!("{k}={v}"))));
     }
     c
 }

@@ -105,23 +105,38 @@ pub fn from_urdf(urdf_path: &Path, tip: Option<String>, quiet: bool) -> Result<C
     })
 }
 
+/// The custom robot folder of `dir` (`dir/robot/`, else `dir/../robot/` for a run's `model/`,
+/// whichever has a `reach.toml`), with its spec's text and the URDF file name the spec gives.
+///
+/// # Errors
+/// A spec that cannot be read or names no plain file beside it.
+fn robot_spec(dir: &Path) -> Result<Option<(PathBuf, String, String)>> {
+    let Some(folder) = [Some(dir), dir.parent()]
+        .into_iter()
+        .flatten()
+        .map(|d| d.join(ROBOT_DIR))
+        .find(|f| f.join("reach.toml").is_file())
+    else {
+        return Ok(None);
+    };
+    let spec_path = folder.join("reach.toml");
+    let spec = fs::read_to_string(&spec_path)
+        .with_context(|| format!("reading {}", spec_path.display()))?;
+    let urdf_name = spec_urdf_name(&spec, &spec_path)?;
+    Ok(Some((folder, spec, urdf_name)))
+}
+
 /// The URDF of the custom robot kept in `dir/robot/` (or `dir/../robot/`), as a command line
 /// names it: relative to the repository's root (where `cargo run -p train` runs) when it lies
 /// inside, else absolute. `None` for a built-in robot.
 ///
 /// # Errors
-/// A folder whose files do not load.
+/// A spec that cannot be read or names no plain file.
 pub fn command_path(dir: &Path) -> Result<Option<String>> {
-    let Some(robot) = from_dir(dir)? else {
+    let Some((folder, _, urdf_name)) = robot_spec(dir)? else {
         return Ok(None);
     };
-    let folder = [Some(dir), dir.parent()]
-        .into_iter()
-        .flatten()
-        .map(|d| d.join(ROBOT_DIR))
-        .find(|f| f.join("reach.toml").is_file())
-        .context("the robot folder")?;
-    let urdf = folder.join(&robot.urdf_name);
+    let urdf = folder.join(urdf_name);
     let urdf = urdf.canonicalize().unwrap_or(urdf);
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let shown = match root.canonicalize() {
@@ -136,30 +151,18 @@ pub fn command_path(dir: &Path) -> Result<Option<String>> {
 /// # Errors
 /// A folder whose files do not load.
 pub fn from_dir(dir: &Path) -> Result<Option<CustomRobot>> {
-    let candidates: Vec<PathBuf> = [Some(dir), dir.parent()]
-        .into_iter()
-        .flatten()
-        .map(|d| d.join(ROBOT_DIR))
-        .collect();
-    for folder in candidates {
-        let spec_path = folder.join("reach.toml");
-        if !spec_path.is_file() {
-            continue;
-        }
-        let spec = fs::read_to_string(&spec_path)
-            .with_context(|| format!("reading {}", spec_path.display()))?;
-        let urdf_name = spec_urdf_name(&spec, &spec_path)?;
-        let urdf_path = folder.join(&urdf_name);
-        let urdf = fs::read_to_string(&urdf_path)
-            .with_context(|| format!("reading {}", urdf_path.display()))?;
-        let package = RobotPackage::from_strs(&urdf, &spec)
-            .with_context(|| format!("loading the robot in {}", folder.display()))?;
-        return Ok(Some(CustomRobot {
-            urdf_name,
-            urdf,
-            spec,
-            package,
-        }));
-    }
-    Ok(None)
+    let Some((folder, spec, urdf_name)) = robot_spec(dir)? else {
+        return Ok(None);
+    };
+    let urdf_path = folder.join(&urdf_name);
+    let urdf = fs::read_to_string(&urdf_path)
+        .with_context(|| format!("reading {}", urdf_path.display()))?;
+    let package = RobotPackage::from_strs(&urdf, &spec)
+        .with_context(|| format!("loading the robot in {}", folder.display()))?;
+    Ok(Some(CustomRobot {
+        urdf_name,
+        urdf,
+        spec,
+        package,
+    }))
 }

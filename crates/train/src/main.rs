@@ -2,7 +2,8 @@
 //!
 //! ```text
 //! cargo run -p train --release -- --robot ur3 --env e1 --algo td3 [--her] [--preset paper-code]
-//!     [--seed 0] [--config run.toml] [--set key=value]... [--run-dir DIR] [--resume] [--force]
+//!     [--seed 0] [--config run.toml] [--set key=value]... [--env-option key=value]...
+//!     [--run-dir DIR] [--resume] [--force]
 //! cargo run -p train --release -- eval <run or policy dir> [--episodes 100] [--seed 1000] [--json]
 //! cargo run -p train --release -- eval --log progress.csv --env e1 [--json]
 //! cargo run -p train --release -- export <run dir> [--out pretrained/<robot>/<env>/<algo>]
@@ -74,6 +75,11 @@ struct TrainArgs {
     /// Hyperparameter override `key=value` (SB3 names), repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Environment option `key=value` (a run-settings file's [env_options]: failure_penalty,
+    /// profile, slerp, swept_collision_check, keep_state_on_rejection, max_episode_steps,
+    /// action_step_factor), repeatable.
+    #[arg(long = "env-option", value_name = "KEY=VALUE")]
+    env_option: Vec<String>,
     /// Run directory (default runs/<robot>__<env>__<algo>__<seed>).
     #[arg(long)]
     run_dir: Option<PathBuf>,
@@ -93,7 +99,8 @@ struct TrainArgs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// The paper's metrics: Tables 1–4 from a training log, Tables 5–6 over seeded random targets.
+    /// The paper's metrics: Tables 1–4 from a training log, Tables 5–6 over seeded random targets
+    /// (each episode that fails is replayed and listed with how it ended: `failures`).
     Eval {
         /// A run directory, a policy directory (pretrained/<robot>/<env>/<algo>), or a policy's
         /// zip (the page's Train panel downloads one).
@@ -333,15 +340,25 @@ fn settings_from(args: &TrainArgs) -> Result<RunSettings> {
             toml::Value::Integer(i64::try_from(v)?),
         );
     }
-    for kv in &args.set {
+    // `key=value`, the value in TOML's spelling (a bare word is a string).
+    let key_value = |flag: &str, kv: &str| -> Result<(String, toml::Value)> {
         let (key, value) = kv
             .split_once('=')
-            .with_context(|| format!("--set {kv}: expected key=value"))?;
+            .with_context(|| format!("{flag} {kv}: expected key=value"))?;
         let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value}"))
             .ok()
             .and_then(|t| t.get("v").cloned())
             .unwrap_or_else(|| toml::Value::String(value.to_owned()));
-        s.overrides.insert(key.trim().to_owned(), value);
+        Ok((key.trim().to_owned(), value))
+    };
+    for kv in &args.set {
+        let (key, value) = key_value("--set", kv)?;
+        s.overrides.insert(key, value);
+    }
+    for kv in &args.env_option {
+        let (key, value) = key_value("--env-option", kv)?;
+        s.set_env_option(&key, value)
+            .with_context(|| format!("--env-option {kv}"))?;
     }
     if args.urdf.is_none() && robots::builtin_files(&s.robot).is_none() {
         bail!(
@@ -492,6 +509,7 @@ fn main() -> Result<()> {
             json,
         }) => {
             let mut out = serde_json::Map::new();
+            let mut failed = Vec::new();
             let log_path = log.clone().or_else(|| {
                 dir.as_ref()
                     .map(|d| d.join("progress.csv"))
@@ -516,7 +534,9 @@ fn main() -> Result<()> {
                 && (train::evaluate::policy_dir(d).is_some() || train::evaluate::is_policy_zip(d))
             {
                 let (policy, mut env, _) = train::evaluate::load(d)?;
-                let (m, _) = train::evaluate::evaluate(&policy, &mut env, episodes, seed)?;
+                let (m, all) = train::evaluate::evaluate(&policy, &mut env, episodes, seed)?;
+                // How each failed episode ended, replayed from its seed.
+                failed = eval::failures(&policy, &mut env, &all)?;
                 out.insert("success_rate".into(), m.success_rate.into());
                 out.insert("mean_reward".into(), m.mean_reward.into());
                 out.insert("mean_episode_length".into(), m.mean_episode_length.into());
@@ -525,6 +545,7 @@ fn main() -> Result<()> {
                     m.mean_abs_position_error.into(),
                 );
                 out.insert("episodes".into(), m.episodes.into());
+                out.insert("failures".into(), serde_json::to_value(&failed)?);
             }
             if out.is_empty() {
                 bail!("nothing to evaluate: give a run or policy directory, or --log");
@@ -532,8 +553,22 @@ fn main() -> Result<()> {
             if json {
                 println!("{}", serde_json::to_string_pretty(&out)?);
             } else {
-                for (k, v) in &out {
+                for (k, v) in out.iter().filter(|(k, _)| *k != "failures") {
                     println!("{k}: {v}");
+                }
+                for f in &failed {
+                    let clearance = f
+                        .min_clearance
+                        .map(|c| format!(", closest {:.1} mm to the obstacle", c * 1e3))
+                        .unwrap_or_default();
+                    println!(
+                        "failed: seed {} {}, {} steps, {:.1} mm from {:.3?}{clearance}",
+                        f.seed,
+                        f.outcome.as_str(),
+                        f.length,
+                        f.position_error * 1e3,
+                        f.target,
+                    );
                 }
             }
         }

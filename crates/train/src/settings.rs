@@ -120,9 +120,24 @@ impl RunSettings {
         })
     }
 
+    /// Sets one environment option by its name in `[env_options]` (`failure_penalty`,
+    /// `profile`, …), checked as a settings file's would be.
+    ///
+    /// # Errors
+    /// An unknown option, a value of the wrong type.
+    pub fn set_env_option(&mut self, key: &str, value: toml::Value) -> Result<()> {
+        let mut table =
+            toml::Table::try_from(&self.env_options).context("writing the environment options")?;
+        table.insert(key.to_owned(), value);
+        self.env_options = table
+            .try_into()
+            .with_context(|| format!("environment option `{key}`"))?;
+        Ok(())
+    }
+
     /// The `train` command line that trains these settings: every override as `--set`
-    /// (`total_timesteps` included), in TOML's spelling, quoted for the shell. (Environment
-    /// options other than the defaults have no flags: they are in the run's `run.toml`.)
+    /// (`total_timesteps` included) and every environment option that is not the paper's as
+    /// `--env-option`, in TOML's spelling, quoted for the shell.
     pub fn command(&self) -> String {
         self.command_with_urdf(None)
     }
@@ -134,7 +149,7 @@ impl RunSettings {
             Some(path) => session::RobotArg::Urdf(path),
             None => session::RobotArg::Builtin(&self.robot),
         };
-        session::train_command(
+        let mut c = session::train_command(
             robot,
             &self.env,
             &self.algo,
@@ -142,7 +157,19 @@ impl RunSettings {
             &self.preset,
             self.seed,
             &self.overrides,
-        )
+        );
+        // Options serialise to plain tables (numbers, strings, booleans).
+        let table = |o: &EnvOptions| toml::Table::try_from(o).unwrap_or_default();
+        let paper = table(&EnvOptions::default());
+        for (k, v) in &table(&self.env_options) {
+            if paper.get(k) != Some(v) {
+                c.push_str(&format!(
+                    " --env-option {}",
+                    session::shell_quote(&format!("{k}={v}"))
+                ));
+            }
+        }
+        c
     }
 
     /// The default run directory name `runs/<robot>__<env>__<algo>__<seed>`.
@@ -202,5 +229,35 @@ mod tests {
             assert!(c.contains(set), "{c} lacks{set}");
         }
         assert_eq!(c.matches(" --set ").count(), 3, "{c}");
+        assert!(!c.contains("--env-option"), "the paper's options: {c}");
+    }
+
+    #[test]
+    fn environment_options_are_set_by_name_and_written_when_not_the_papers() {
+        let mut s = RunSettings::new("abb_irb_14000_left", "e2", "ddpg");
+        s.set_env_option("failure_penalty", toml::Value::Float(1.0))
+            .unwrap();
+        s.set_env_option("profile", toml::Value::String("quintic".into()))
+            .unwrap();
+        assert_eq!(s.env_options.failure_penalty, Some(1.0));
+        assert_eq!(s.reach_config().unwrap().failure_penalty, Some(1.0));
+        let c = s.command();
+        for part in [
+            " --env-option 'failure_penalty=1.0'",
+            " --env-option 'profile=\"quintic\"'",
+        ] {
+            assert!(c.contains(part), "{c} lacks{part}");
+        }
+        assert_eq!(c.matches(" --env-option ").count(), 2, "{c}");
+        // Unknown names and wrong types are refused, the options untouched.
+        let before = s.env_options.clone();
+        for (k, v) in [
+            ("colour", toml::Value::Integer(1)),
+            ("failure_penalty", toml::Value::String("high".into())),
+        ] {
+            let e = s.set_env_option(k, v).unwrap_err();
+            assert!(format!("{e:#}").contains(k), "{e:#}");
+        }
+        assert_eq!(s.env_options, before);
     }
 }

@@ -422,6 +422,9 @@ fn a_robot_of_your_own_trains_exports_and_its_recorded_command_reproduces_the_ac
         "fast",
         "--total-timesteps",
         "800",
+        // An environment option travels in the command too.
+        "--env-option",
+        "failure_penalty=0.5",
         "--run-dir",
         &a,
         "--quiet",
@@ -451,6 +454,11 @@ fn a_robot_of_your_own_trains_exports_and_its_recorded_command_reproduces_the_ac
             && !command.contains("--robot"),
         "the command names the exported URDF, not a robot id: {command}"
     );
+    assert!(
+        command.contains(" --env-option 'failure_penalty=0.5'"),
+        "{command}"
+    );
+    assert_eq!(meta["env"]["options"]["failure_penalty"], 0.5);
     // The command, run as written (from the exported URDF and its reach.toml), trains the same
     // run: the same losses in every log row, the same greedy episodes. (The weights files differ
     // in burn's random parameter ids.)
